@@ -1,0 +1,31 @@
+"""cutting — the shared orthogonal-cutting problem read by both engines.
+
+Units (:mod:`cutting.units`), materials (:mod:`cutting.material`), pointwise laws written once
+for both engines (:mod:`cutting.laws`), the tool and its signed distance (:mod:`cutting.tool`),
+effects (:mod:`cutting.effects`), scenes (:mod:`cutting.scene`), the result format
+(:mod:`cutting.results`), steady-state detection (:mod:`cutting.steady`) and closed-form cutting
+theories (:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
+"""
+
+from .effects import REGISTRY as EFFECTS
+from .errors import SceneError
+from .material import AL6061_T6, TOOL_STEEL, Material
+from .scene import (
+                    FEMSettings,
+                    Outputs,
+                    Process,
+                    Resolution,
+                    Scene,
+                    SPHSettings,
+                    Workpiece,
+                    Zone,
+                    builtin_names,
+                    load,
+)
+from .tool import Tool
+
+__all__ = ["AL6061_T6", "EFFECTS", "FEMSettings", "Material", "Outputs", "Process",
+           "Resolution", "SPHSettings", "Scene", "SceneError", "TOOL_STEEL", "Tool", "Workpiece",
+           "Zone", "builtin_names", "load"]
+
+__version__ = "0.1.0"

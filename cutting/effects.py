@@ -1,0 +1,197 @@
+"""The registry of effects: the physics and numerics a scene can ask for.
+
+A scene lists effects by name; an engine builds only the kernels (SPH) or force contributions
+(FE) of the effects listed, and allocates only their arrays. Effects in a scene's ``[effects]``
+table apply to every method; those in ``[sph.effects]`` / ``[fem.effects]`` to one method only,
+so one scene file runs with either engine. Asking an engine for an effect it lacks is an error
+naming the key (:func:`resolve`).
+
+In a scene file an effect is ``name = true`` (on, default parameters), ``name = false`` (off:
+useful to switch off an inherited effect) or ``name = { param = value, ... }`` (on, with
+parameters).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from .errors import SceneError
+
+ENGINES = ("sph", "fem")
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of an effect: default, meaning and admissible values."""
+
+    default: object
+    doc: str
+    kind: str = "number"  # number | integer | choice
+    ge: float | None = None
+    gt: float | None = None
+    le: float | None = None
+    options: tuple = ()
+
+    def parse(self, value, key: str):
+        if self.kind == "choice":
+            if value not in self.options:
+                raise SceneError(f"must be one of {', '.join(map(repr, self.options))}, "
+                                 f"got {value!r}", key=key)
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SceneError(f"expected a number, got {value!r}", key=key)
+        if self.kind == "integer" and not isinstance(value, int):
+            raise SceneError(f"expected an integer, got {value!r}", key=key)
+        v = value if self.kind == "integer" else float(value)
+        if self.ge is not None and not v >= self.ge:
+            raise SceneError(f"must be >= {self.ge:g}, got {v!r}", key=key)
+        if self.gt is not None and not v > self.gt:
+            raise SceneError(f"must be > {self.gt:g}, got {v!r}", key=key)
+        if self.le is not None and not v <= self.le:
+            raise SceneError(f"must be <= {self.le:g}, got {v!r}", key=key)
+        return v
+
+
+@dataclass(frozen=True)
+class Effect:
+    """A named effect: what it means, which engines have it, and their parameters."""
+
+    name: str
+    meaning: str
+    params: dict = field(default_factory=dict)  # engine -> {param name: Param}
+    requires: tuple[str, ...] = ()
+
+    @property
+    def engines(self) -> tuple[str, ...]:
+        return tuple(e for e in ENGINES if e in self.params)
+
+
+def _e(name, meaning, sph=None, fem=None, requires=()):
+    params = {}
+    if sph is not None:
+        params["sph"] = MappingProxyType(sph)
+    if fem is not None:
+        params["fem"] = MappingProxyType(fem)
+    return Effect(name, meaning, MappingProxyType(params), tuple(requires))
+
+
+REGISTRY: dict[str, Effect] = {e.name: e for e in (
+    _e("plasticity", "J2 plasticity, power-law hardening with Lüders strain (radial return)",
+       sph={}, fem={}),
+    _e("failure", "tearing-parameter failure: at T >= T_crit the material keeps only "
+                  "compressive pressure", sph={}, fem={}, requires=("plasticity",)),
+    _e("friction", "Coulomb friction on the tool contact, μ from [process].friction",
+       sph={}, fem={}),
+    _e("elastic_tool", "the tool is a deformable elastic body of its material "
+                       "(otherwise rigid, from its signed-distance function)", sph={}, fem={}),
+    _e("mass_scaling", "density multiplied by a factor to lengthen the stable time step "
+                       "(quasi-static measure ρV²/σ_y and kinetic-energy share reported)",
+       sph={"factor": Param(16.0, "density multiplier f (time step grows by √f)", ge=1.0)},
+       fem={"factor": Param(16.0, "density multiplier f (time step grows by √f)", ge=1.0)}),
+    _e("artificial_viscosity", "shock viscosity: Monaghan (SPH), bulk viscosity (FE)",
+       sph={"alpha": Param(1.0, "Monaghan linear coefficient α (Monaghan 1992)", ge=0.0),
+            "beta": Param(2.0, "Monaghan quadratic coefficient β (Monaghan 1992)", ge=0.0)},
+       fem={"linear": Param(0.06, "linear bulk-viscosity coefficient (PRONTO/DYNA default)",
+                            ge=0.0),
+            "quadratic": Param(1.2, "quadratic bulk-viscosity coefficient (PRONTO/DYNA default)",
+                               ge=0.0)}),
+    _e("conservative_smoothing", "Wen–Hicks–Swegle conservative smoothing of velocity and "
+                                 "stress, pairwise so momentum is conserved",
+       sph={"coefficient": Param(0.05, "blend fraction towards the kernel average per step",
+                                 ge=0.0, le=1.0)}),
+    _e("artificial_stress", "Monaghan (2000) artificial stress against tensile instability",
+       sph={"epsilon": Param(0.3, "ε of Monaghan 2000 / Gray, Monaghan & Swift 2001", ge=0.0),
+            "exponent": Param(4.0, "n in (W(r)/W(Δp))^n", gt=0.0)}),
+    _e("kernel_correction", "kernel-gradient correction (Bonet–Lok): exact gradients of "
+                            "linear fields", sph={}),
+    _e("element_deletion", "element death (report Fig. 2): a cell whose criterion reaches its "
+                           "critical value stops carrying stress",
+       fem={"criterion": Param("eqps", "'eqps' (critical ε̄p) or 'tearing' (tearing parameter)",
+                               kind="choice", options=("eqps", "tearing")),
+            "critical": Param(1.0, "critical value of the criterion (tearing: overrides the "
+                                   "material's critical_tearing when given)", gt=0.0)},
+       requires=("plasticity",)),
+    _e("hourglass_control", "viscous hourglass control for reduced-integration elements "
+                            "(Flanagan–Belytschko)",
+       fem={"coefficient": Param(0.05, "hourglass viscosity coefficient", ge=0.0)}),
+)}
+
+
+def describe() -> list[tuple[str, str, str]]:
+    """(name, engines, meaning) for every registered effect."""
+    return [(e.name, "+".join(e.engines), e.meaning) for e in REGISTRY.values()]
+
+
+def parse_table(table, *, engine: str | None, prefix: str) -> dict[str, dict]:
+    """Read an effects table into ``{name: {param: value}}`` (effects switched off dropped).
+
+    ``engine`` is the method of a ``[sph.effects]``/``[fem.effects]`` table (its effects must
+    exist there and take that engine's parameters) or ``None`` for the shared ``[effects]``.
+    """
+    if not isinstance(table, dict):
+        raise SceneError(f"expected a table of effects, got {table!r}", key=prefix)
+    out: dict[str, dict] = {}
+    for name, value in table.items():
+        key = f"{prefix}.{name}" if prefix else name
+        if name not in REGISTRY:
+            raise SceneError(f"unknown effect (known: {', '.join(REGISTRY)})", key=key)
+        eff = REGISTRY[name]
+        if engine is not None and engine not in eff.params:
+            raise SceneError(f"the {engine} engine has no effect {name!r} "
+                             f"(engines with it: {', '.join(eff.engines)})", key=key)
+        if value is False:
+            continue
+        if value is True:
+            value = {}
+        if not isinstance(value, dict):
+            raise SceneError(f"expected true, false or a table of parameters, got {value!r}",
+                             key=key)
+        engines = [engine] if engine else list(eff.engines)
+        known = {p for e in engines for p in eff.params[e]}
+        for p in value:
+            if p not in known:
+                raise SceneError(f"unknown parameter (known: {', '.join(sorted(known)) or 'none'})",
+                                 key=f"{key}.{p}")
+        for e in engines:  # check against every engine whose parameters it names
+            params = eff.params[e]
+            for p, v in value.items():
+                if p in params:
+                    params[p].parse(v, f"{key}.{p}")
+        out[name] = dict(value)
+    return out
+
+
+def resolve(common: dict, specific: dict, engine: str, *, file: str | None = None
+            ) -> dict[str, dict]:
+    """The effects one engine runs: shared + engine-specific, each with every parameter filled
+    in (defaults first), checked against the engine and the ``requires`` of each effect."""
+    if engine not in ENGINES:
+        raise SceneError(f"unknown method {engine!r} (methods: {', '.join(ENGINES)})",
+                         key="method", file=file)
+    out: dict[str, dict] = {}
+    for source, table in (("effects", common), (f"{engine}.effects", specific)):
+        for name, given in table.items():
+            eff = REGISTRY[name]
+            key = f"{source}.{name}"
+            if engine not in eff.params:
+                raise SceneError(
+                    f"the {engine} engine has no effect {name!r} (engines with it: "
+                    f"{', '.join(eff.engines)}); list it under [{eff.engines[0]}.effects]",
+                    key=key, file=file)
+            if name in out:
+                raise SceneError("listed both in [effects] and in the method's table: list it "
+                                 "once", key=key, file=file)
+            params = {p: spec.default for p, spec in eff.params[engine].items()}
+            for p, v in given.items():
+                if p not in eff.params[engine]:
+                    raise SceneError(f"the {engine} engine's {name!r} has no parameter {p!r}",
+                                     key=f"{key}.{p}", file=file)
+                params[p] = eff.params[engine][p].parse(v, f"{key}.{p}")
+            out[name] = params
+    for name in out:
+        for req in REGISTRY[name].requires:
+            if req not in out:
+                raise SceneError(f"needs the effect {req!r}, which the scene does not list",
+                                 key=f"effects.{name}", file=file)
+    return out

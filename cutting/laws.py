@@ -1,0 +1,200 @@
+r"""Pointwise material laws, written once for both engines (numba ``@njit`` scalar functions).
+
+The SPH engine calls them inside its particle kernels, the FE model maps them over quadrature
+points: one law, two callers. Plane strain; stress is carried as the four components
+``(σxx, σyy, σzz, σxy)`` in Pa; strain increments as the tensor components
+``(Δεxx, Δεyy, Δεxy)`` (``Δεxy`` is half the engineering shear increment), ``Δεzz = 0``.
+
+Laws
+----
+Flow stress, Stone–Wellman–Krieg power law with Lüders strain (SAND90-0153)::
+
+    σ_f(ε̄p) = σ_y                          ε̄p ≤ ε_L
+    σ_f(ε̄p) = σ_y + A (ε̄p − ε_L)^n         ε̄p > ε_L
+
+Return mapping: J2 (von Mises) with isotropic hardening, backward Euler radial return. With the
+trial von Mises stress ``q*`` the plastic increment Δε̄p solves ``q* − 3GΔε̄p = σ_f(ε̄p + Δε̄p)``.
+For n < 1 the slope of σ_f is infinite just past ε_L, so the hardening branch is solved in the
+variable ``u = (ε̄p − ε_L)^n`` (finite slope there) by a bracketed, safeguarded Newton iteration;
+the plateau branch has a closed form. After the return, ``q = σ_f(ε̄p)`` holds to round-off
+(the deviator is scaled to exactly ``σ_f`` of the returned ε̄p).
+
+Tearing parameter (Wellman; Stone et al.)::
+
+    dT = ⟨ 2σ_max / (3(σ_max − σ_m)) ⟩^m dε̄p,     m = 4
+
+σ_max is the largest principal stress (including σzz), σ_m the mean stress and ⟨x⟩ = max(x, 0):
+it is 1 in uniaxial tension, (2/3)^4 in pure shear and 0 in compression.
+
+Objective rate: Jaumann, integrated with the Hughes–Winget rotation
+``R = (I − ½WΔt)⁻¹(I + ½WΔt)``, ``σ ← R σ Rᵀ`` — an exact rotation, so a rigidly spinning
+stressed body keeps its stress magnitude to round-off.
+
+Equation of state: linear in the density ratio, ``p = K (ρ/ρ0 − 1)`` (compression positive).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+_TINY = 1.0e-300
+
+
+@njit(cache=True)
+def flow_stress(eqps, sy, A, n, eL):
+    """σ_f(ε̄p) [Pa] of the power law with Lüders strain (see module docstring)."""
+    if eqps <= eL or A == 0.0:
+        return sy
+    return sy + A * (eqps - eL) ** n
+
+
+@njit(cache=True)
+def mean_stress(sxx, syy, szz, sxy):
+    """σ_m = tr σ / 3 [Pa] (tension positive)."""
+    return (sxx + syy + szz) / 3.0
+
+
+@njit(cache=True)
+def von_mises(sxx, syy, szz, sxy):
+    """q = √(3/2 s:s) [Pa], s the stress deviator."""
+    p = (sxx + syy + szz) / 3.0
+    dx = sxx - p
+    dy = syy - p
+    dz = szz - p
+    return math.sqrt(1.5 * (dx * dx + dy * dy + dz * dz + 2.0 * sxy * sxy))
+
+
+@njit(cache=True)
+def max_principal(sxx, syy, szz, sxy):
+    """Largest principal stress [Pa] of the plane-strain state (in-plane pair and σzz)."""
+    c = 0.5 * (sxx + syy)
+    r = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+    return max(c + r, szz)
+
+
+@njit(cache=True)
+def strain_increment(Lxx, Lxy, Lyx, Lyy, dt):
+    """Rate of deformation and spin increments from the velocity gradient ``L_ij = ∂v_i/∂x_j``.
+
+    Returns ``(Δεxx, Δεyy, Δεxy, ΔωΔt)`` with ``Δεxy = ½(Lxy + Lyx)Δt`` and the spin increment
+    ``W_xy Δt = ½(Lxy − Lyx)Δt`` that :func:`rotate_stress` takes.
+    """
+    return Lxx * dt, Lyy * dt, 0.5 * (Lxy + Lyx) * dt, 0.5 * (Lxy - Lyx) * dt
+
+
+@njit(cache=True)
+def rotate_stress(sxx, syy, szz, sxy, wdt):
+    """Jaumann rotation of the stress by the spin increment ``wdt = W_xy Δt`` (Hughes–Winget).
+
+    ``R = [[c, s], [−s, c]]`` with ``a = wdt/2``, ``c = (1 − a²)/(1 + a²)``, ``s = 2a/(1 + a²)``;
+    returns ``R σ Rᵀ`` (σzz is unchanged by an in-plane rotation).
+    """
+    a = 0.5 * wdt
+    d = 1.0 + a * a
+    c = (1.0 - a * a) / d
+    s = 2.0 * a / d
+    cc = c * c
+    ss = s * s
+    cs = c * s
+    nxx = cc * sxx + 2.0 * cs * sxy + ss * syy
+    nyy = ss * sxx - 2.0 * cs * sxy + cc * syy
+    nxy = -cs * sxx + (cc - ss) * sxy + cs * syy
+    return nxx, nyy, szz, nxy
+
+
+@njit(cache=True)
+def elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G):
+    """Hooke's law increment in plane strain: ``σ += λ tr(Δε) I + 2G Δε`` with ``Δεzz = 0``."""
+    tr = dexx + deyy
+    return (sxx + lam * tr + 2.0 * G * dexx,
+            syy + lam * tr + 2.0 * G * deyy,
+            szz + lam * tr,
+            sxy + 2.0 * G * dexy)
+
+
+@njit(cache=True)
+def _hardening_root(c, G3, A, n, u_lo, u_hi):
+    """Root in [u_lo, u_hi] of ``f(u) = c − G3 u^(1/n) − A u`` (decreasing, f(u_lo) > 0 ≥ f(u_hi)).
+
+    Safeguarded Newton: a Newton step that leaves the bracket is replaced by bisection.
+    """
+    p = 1.0 / n
+    u = u_lo
+    f_scale = abs(c) + 1.0
+    for _ in range(200):
+        f = c - G3 * u**p - A * u
+        if abs(f) <= 1.0e-15 * f_scale:
+            return u
+        if f > 0.0:
+            u_lo = u
+        else:
+            u_hi = u
+        if u_hi - u_lo <= 1.0e-16 * u_hi:
+            return u
+        if u == 0.0 and p < 1.0:
+            u_new = 0.5 * (u_lo + u_hi)  # n > 1: u^(1/n) has infinite slope at 0
+        else:
+            u_new = u - f / (-A - G3 * p * u ** (p - 1.0))
+        if not (u_lo < u_new < u_hi):
+            u_new = 0.5 * (u_lo + u_hi)
+        u = u_new
+    return u
+
+
+@njit(cache=True)
+def radial_return(sxx, syy, szz, sxy, dexx, deyy, dexy, eqps, lam, G, sy, A, n, eL):
+    """Plane-strain J2 elastic–plastic stress update for one strain increment.
+
+    Parameters: the stress at the start of the increment [Pa], the strain increment, the
+    equivalent plastic strain ε̄p, Lamé λ and G [Pa], and the flow law (σ_y [Pa], A [Pa], n, ε_L).
+
+    Returns ``(σxx, σyy, σzz, σxy, ε̄p, Δε̄p, Δw_p)`` at the end of the increment; ``Δw_p`` is the
+    plastic work per unit volume of the increment [J/m³] (``σ_f Δε̄p``, exact for backward Euler).
+    """
+    txx, tyy, tzz, txy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+    q_tr = von_mises(txx, tyy, tzz, txy)
+    sf = flow_stress(eqps, sy, A, n, eL)
+    if q_tr <= sf:
+        return txx, tyy, tzz, txy, eqps, 0.0, 0.0
+    G3 = 3.0 * G
+    # Plateau branch: σ_f = σ_y, closed form.
+    eq_new = eqps + (q_tr - sy) / G3 if eqps <= eL else eqps
+    if eqps > eL or eq_new > eL:
+        if A == 0.0:
+            eq_new = eqps + (q_tr - sy) / G3  # perfectly plastic beyond the plateau too
+        else:
+            # Hardening branch in u = x^n, x = ε̄p_new − ε_L ≥ x_lo.
+            c = q_tr - sy - G3 * (eL - eqps)
+            x_lo = eqps - eL if eqps > eL else 0.0
+            u_lo = x_lo**n
+            u_hi = max(c / A, u_lo)
+            u = _hardening_root(c, G3, A, n, u_lo, u_hi)
+            eq_new = max(eL + u ** (1.0 / n), eqps)
+    q_new = flow_stress(eq_new, sy, A, n, eL)
+    scale = q_new / q_tr
+    p = (txx + tyy + tzz) / 3.0
+    deqps = eq_new - eqps
+    return (p + (txx - p) * scale, p + (tyy - p) * scale, p + (tzz - p) * scale, txy * scale,
+            eq_new, deqps, q_new * deqps)
+
+
+@njit(cache=True)
+def tearing_increment(sxx, syy, szz, sxy, deqps, m):
+    """dT = ⟨2σ_max / (3(σ_max − σ_m))⟩^m dε̄p (see module docstring); 0 in compression."""
+    if deqps <= 0.0:
+        return 0.0
+    smax = max_principal(sxx, syy, szz, sxy)
+    if smax <= 0.0:
+        return 0.0
+    d = smax - (sxx + syy + szz) / 3.0
+    # d ≥ 0; it vanishes only for a hydrostatic state, where J2 flow gives Δε̄p = 0 anyway.
+    d = max(d, 1.0e-12 * smax)
+    return (2.0 * smax / (3.0 * d)) ** m * deqps
+
+
+@njit(cache=True)
+def eos_pressure(rho, rho0, K):
+    """Linear equation of state ``p = K (ρ/ρ0 − 1)`` [Pa], compression positive."""
+    return K * (rho / rho0 - 1.0)

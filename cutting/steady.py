@@ -1,0 +1,78 @@
+"""Steady state of a force history by a drift test (never a fixed cut-off time).
+
+The steady window is the longest trailing part of the record over which the signal shows no
+drift: a least-squares line through it changes by at most ``tol`` × |mean| across the window,
+and the means of its two halves differ by at most ``tol`` × |mean| — each allowance widened by
+two standard errors of the estimate, so that noise alone does not hide a steady state.
+Candidate windows start at ``start_fractions`` of the record; the window must span at least
+``min_fraction`` of it. The steady value is the window mean, its spread the standard deviation
+over the window.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def drift(t: np.ndarray, f: np.ndarray) -> tuple[float, float, float, float, float]:
+    """(mean, |line change| across the window, its standard error, |half-mean gap|, its
+    standard error) of ``f(t)``."""
+    n = len(f)
+    mean = float(np.mean(f))
+    tc = t - np.mean(t)
+    sxx = float(np.sum(tc * tc))
+    span = float(t[-1] - t[0])
+    if n < 4 or sxx <= 0:
+        return mean, 0.0, 0.0, 0.0, 0.0
+    slope = float(np.sum(tc * (f - mean)) / sxx)
+    resid = f - mean - slope * tc
+    sig = float(np.sqrt(np.sum(resid**2) / (n - 2)))
+    half = n // 2
+    gap = abs(float(np.mean(f[:half]) - np.mean(f[half:])))
+    gap_se = sig * np.sqrt(1.0 / half + 1.0 / (n - half))
+    return mean, abs(slope) * span, sig * span / np.sqrt(sxx), gap, float(gap_se)
+
+
+_STARTS = tuple(np.linspace(0.1, 0.8, 15))
+
+
+def steady_window(t, f, *, tol: float = 0.02, min_fraction: float = 0.2,
+                  start_fractions=_STARTS) -> tuple[float, float] | None:
+    """(t_start, t_end) of the steady window of ``f(t)``, or None when the record drifts."""
+    t = np.asarray(t, dtype=float)
+    f = np.asarray(f, dtype=float)
+    if len(t) < 8 or not np.all(np.isfinite(f)):
+        return None
+    t_end = t[-1]
+    duration = t_end - t[0]
+    for frac in start_fractions:
+        ts = t[0] + frac * duration
+        if t_end - ts < min_fraction * duration:
+            break
+        sel = t >= ts
+        if sel.sum() < 8:
+            break
+        mean, line, line_se, gap, gap_se = drift(t[sel], f[sel])
+        allow = tol * abs(mean)
+        if line <= allow + 2 * line_se and gap <= allow + 2 * gap_se:
+            return float(ts), float(t_end)
+    return None
+
+
+def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
+                 min_fraction: float = 0.2) -> dict | None:
+    """Steady means and spreads of ``signals`` over the window found on ``signals[primary]``.
+
+    Returns ``{"t_start", "t_end", name: mean, name + "_spread": std, ...}`` or None.
+    """
+    t = np.asarray(t, dtype=float)
+    win = steady_window(t, signals[primary], tol=tol, min_fraction=min_fraction)
+    if win is None:
+        return None
+    sel = t >= win[0]
+    out = {"t_start": win[0], "t_end": win[1], "window_drift_tol": tol}
+    for name, f in signals.items():
+        f = np.asarray(f, dtype=float)[sel]
+        out[name] = float(np.mean(f))
+        out[f"{name}_spread"] = float(np.std(f))
+    return out

@@ -1,0 +1,162 @@
+"""The ``cutbench`` command line.
+
+    cutbench scenes                      built-in scenes, one per line: name and description
+    cutbench validate PATH|NAME [...]    check scene files; exit 2 with one message if bad
+    cutbench show PATH|NAME              the resolved scene in SI, with derived quantities
+    cutbench effects                     the effects a scene can ask for, and which engines have them
+    cutbench demo                        validate and summarise every built-in scene
+
+``validate`` and ``show`` take ``--set key.path=value`` (repeatable) and ``--method sph|fem``.
+Bad input gives one line naming the file and the key, and exit status 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from cutting import effects as fx
+from cutting import scene as sc
+from cutting import theory
+from cutting.errors import SceneError
+from cutting.units import INCH, LBF_PER_IN
+
+
+def _load(ref, args):
+    s = sc.load(ref, overrides=args.set or ())
+    if getattr(args, "method", None):
+        s.check_method(args.method)
+    return s
+
+
+def cmd_scenes(args) -> int:
+    for name in sc.builtin_names():
+        s = sc.load(name)
+        print(f"{name:24s} {s.description}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    refs = sc.builtin_names() if args.all else args.scene
+    if not refs:
+        raise SceneError("give a scene file or built-in name (or --all)", file="validate")
+    for ref in refs:
+        s = _load(ref, args)
+        methods = [m for m in fx.ENGINES if not args.method or m == args.method]
+        print(f"ok  {s.name:24s} hash {s.hash}  methods: {', '.join(methods)}  ({s.source})")
+    return 0
+
+
+def _deg(x):
+    return f"{math.degrees(x):.6g}°"
+
+
+def cmd_show(args) -> int:
+    s = _load(args.scene, args)
+    print(f"# {s.name}: {s.description}")
+    print(f"# source: {s.source}")
+    print(f"# hash:   {s.hash}")
+    print("# resolved scene, SI units")
+    print(s.to_toml())
+    print("# derived")
+    x0, x1, y0, y1 = s.workpiece_box()
+    m = s.material
+    print(f"#   workpiece box          x [{x0:.6g}, {x1:.6g}] m, y [{y0:.6g}, {y1:.6g}] m")
+    print(f"#   fine spacing           {s.fine_spacing:.6g} m ({s.fine_spacing / INCH:.4g} in)")
+    print(f"#   estimated cells        {s.estimated_cells()}")
+    print(f"#   duration               {s.process.duration:.6g} s")
+    print(f"#   P-wave speed           {m.wave_speed:.6g} m/s (workpiece), "
+          f"{s.tool.material.wave_speed:.6g} m/s (tool)")
+    if m.plastic:
+        print(f"#   ρV²/σ_y                {m.density * s.process.cutting_speed**2 / m.yield_stress:.3g}"
+              " (inertia measure)")
+    for method in fx.ENGINES:
+        if args.method and method != args.method:
+            continue
+        eff = s.effects_for(method)
+        print(f"#   {method} effects           " + ", ".join(
+            n + (f"({', '.join(f'{k}={v}' for k, v in p.items())})" if p else "")
+            for n, p in eff.items()))
+    if m.plastic:
+        th = theory.for_scene(s)
+        for name in ("merchant", "lee_shaffer"):
+            r = th[name]
+            if r is None:
+                print(f"#   {name:22s} no solution for this rake and friction")
+                continue
+            print(f"#   {name:22s} φ {_deg(r['phi'])}, Fc {r['Fc'] / 1e3:.4g} N/mm "
+                  f"({r['Fc'] / LBF_PER_IN:.4g} lbf/in), Ft {r['Ft'] / 1e3:.4g} N/mm "
+                  f"({r['Ft'] / LBF_PER_IN:.4g} lbf/in), r {r['r']:.3g}  (τ_s = σ_y/√3)")
+    return 0
+
+
+def cmd_effects(args) -> int:
+    for name, engines, meaning in fx.describe():
+        print(f"{name:24s} {engines:8s} {meaning}")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    """Validate every built-in scene and print one summary line for each."""
+    names = sc.builtin_names()
+    print(f"cutbench demo: validating and summarising {len(names)} built-in scenes")
+    print(f"{'scene':22s} {'rake':>6s} {'t0 in':>6s} {'r in':>7s} {'tool':7s} {'μ':>4s} "
+          f"{'N/t0':>4s} {'~cells':>7s} {'Merchant Fc':>12s} {'Ft':>7s} {'φ':>6s}  hash")
+    for name in names:
+        s = sc.load(name)
+        for method in fx.ENGINES:
+            s.check_method(method)
+        mer = theory.for_scene(s)["merchant"]
+        mu = s.process.friction if "friction" in s.effects else 0.0
+        print(f"{name:22s} {math.degrees(s.tool.rake):6.0f} {s.t0 / INCH:6.3f} "
+              f"{s.tool.edge_radius / INCH:7.4f} {'elastic' if s.tool.elastic else 'rigid':7s} "
+              f"{mu:4.2f} {s.resolution.cells_across_t0:4d} {s.estimated_cells():7d} "
+              f"{mer['Fc'] / 1e3:8.4g} N/mm {mer['Ft'] / 1e3:7.3g} {math.degrees(mer['phi']):5.1f}°"
+              f"  {s.hash}")
+    print(f"all {len(names)} scenes valid for both methods (forces per unit width; Merchant with "
+          "τ_s = σ_y/√3)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="cutbench", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog=__doc__.split("\n\n", 1)[1])
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def with_scene_opts(q):
+        q.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                       help="override a scene value, e.g. --set 'tool.rake=-45 deg' (repeatable)")
+        q.add_argument("--method", choices=fx.ENGINES, help="check the scene for this method only")
+        return q
+
+    sub.add_parser("scenes", help="list the built-in scenes").set_defaults(fn=cmd_scenes)
+    q = with_scene_opts(sub.add_parser("validate", help="check scene files or built-in names"))
+    q.add_argument("scene", nargs="*", help="scene file (.toml) or built-in name")
+    q.add_argument("--all", action="store_true", help="validate every built-in scene")
+    q.set_defaults(fn=cmd_validate)
+    q = with_scene_opts(sub.add_parser("show", help="print the resolved scene in SI"))
+    q.add_argument("scene", help="scene file (.toml) or built-in name")
+    q.set_defaults(fn=cmd_show)
+    sub.add_parser("effects", help="list the effects and their engines").set_defaults(
+        fn=cmd_effects)
+    sub.add_parser("demo", help="validate and summarise every built-in scene").set_defaults(
+        fn=cmd_demo)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.fn(args)
+    except SceneError as exc:
+        print(f"cutbench: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("cutbench: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

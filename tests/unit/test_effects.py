@@ -1,0 +1,31 @@
+"""The effects registry: every name DESIGN.md lists, with a meaning and its engines."""
+
+from cutting import effects as fx
+
+DESIGN_NAMES = ["plasticity", "failure", "element_deletion", "friction", "elastic_tool",
+                "artificial_viscosity", "conservative_smoothing", "artificial_stress",
+                "kernel_correction", "mass_scaling", "hourglass_control"]
+
+
+def test_registry_has_every_design_effect_with_meaning_and_engines():
+    for name in DESIGN_NAMES:
+        e = fx.REGISTRY[name]
+        assert e.meaning and e.engines
+        for eng in e.engines:
+            for p in e.params[eng].values():
+                assert p.doc
+    assert fx.REGISTRY["element_deletion"].engines == ("fem",)
+    assert fx.REGISTRY["hourglass_control"].engines == ("fem",)
+    for sph_only in ("conservative_smoothing", "artificial_stress", "kernel_correction"):
+        assert fx.REGISTRY[sph_only].engines == ("sph",)
+
+
+def test_resolve_fills_defaults_and_checks_requires():
+    out = fx.resolve({"plasticity": {}, "mass_scaling": {"factor": 4}}, {}, "sph")
+    assert out["mass_scaling"] == {"factor": 4.0}
+    try:
+        fx.resolve({"failure": {}}, {}, "fem")
+    except fx.SceneError as e:
+        assert "plasticity" in str(e)
+    else:
+        raise AssertionError("failure without plasticity must be refused")
