@@ -82,6 +82,22 @@ REQUIRED_SUMMARY = ("status", "method", "scene", "scene_hash", "steps", "wall_ti
                     "git_commit")
 
 
+def tool_loads(points, forces) -> tuple[float, float, float]:
+    """(Fc, Ft, M) per unit width from forces ``forces`` (n, 2) [N/m] exerted **on the tool**
+    at ``points`` (n, 2) [m] — by the workpiece through contact, or, read at the clamp, minus
+    the clamp reactions.
+
+    Frame: the workpiece moves in +x towards the tool, so the tool's cutting velocity relative
+    to the work is −x and a force on the tool in +x resists it: ``Fc = Σ F_x``. The machined
+    surface's outward normal is +y: ``Ft = Σ F_y``. ``M = Σ (x F_y − y F_x)`` about the tool
+    tip at the origin, counter-clockwise positive. Both engines report through this function.
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    f = np.asarray(forces, dtype=float).reshape(-1, 2)
+    return (float(f[:, 0].sum()), float(f[:, 1].sum()),
+            float(np.sum(p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0])))
+
+
 def peak_rss_mb() -> float:
     """Peak resident set size of this process [MiB] (Linux ru_maxrss is in KiB)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0

@@ -4,6 +4,8 @@
     cutbench validate PATH|NAME [...]    check scene files; exit 2 with one message if bad
     cutbench show PATH|NAME              the resolved scene in SI, with derived quantities
     cutbench effects                     the effects a scene can ask for, and which engines have them
+    cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume]
+                                         simulate a scene; writes a result folder
     cutbench demo                        validate and summarise every built-in scene
 
 ``validate`` and ``show`` take ``--set key.path=value`` (repeatable) and ``--method sph|fem``.
@@ -91,6 +93,23 @@ def cmd_show(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    from studies.run import default_out, run_scene
+
+    overrides = list(args.set or ())
+    if args.resolution is not None:
+        overrides.append(f"resolution.cells_across_t0={args.resolution}")
+    s = sc.load(args.scene, overrides=overrides)
+    s.check_method(args.method)
+    out = args.out or default_out(s, args.method)
+    summary = run_scene(s, args.method, out, resume=args.resume, progress=not args.quiet)
+    st = summary.get("steady") or {}
+    fc = f"Fc {st['Fc'] / 1e3:.4g} N/mm, Ft {st['Ft'] / 1e3:.4g} N/mm" if st else "no steady state"
+    print(f"{summary['status']}: {s.name} ({args.method}) in {summary['wall_time_s']:.1f} s, "
+          f"{summary['steps']} steps; {fc}; results in {out}")
+    return 0 if summary["status"] in ("complete", "distorted") else 1
+
+
 def cmd_effects(args) -> int:
     for name, engines, meaning in fx.describe():
         print(f"{name:24s} {engines:8s} {meaning}")
@@ -139,6 +158,16 @@ def build_parser() -> argparse.ArgumentParser:
     q = with_scene_opts(sub.add_parser("show", help="print the resolved scene in SI"))
     q.add_argument("scene", help="scene file (.toml) or built-in name")
     q.set_defaults(fn=cmd_show)
+    q = sub.add_parser("run", help="simulate a scene with one method")
+    q.add_argument("scene", help="scene file (.toml) or built-in name")
+    q.add_argument("--method", choices=fx.ENGINES, required=True)
+    q.add_argument("--resolution", type=int, metavar="N",
+                   help="cells across t0 in the fine zone (overrides resolution.cells_across_t0)")
+    q.add_argument("--out", metavar="DIR", help="result folder (default runs/<scene>-<method>-r<N>-<hash>)")
+    q.add_argument("--set", action="append", metavar="KEY.PATH=VALUE", help="override a scene value")
+    q.add_argument("--resume", action="store_true", help="continue a killed run from its checkpoint")
+    q.add_argument("--quiet", action="store_true", help="no progress line")
+    q.set_defaults(fn=cmd_run)
     sub.add_parser("effects", help="list the effects and their engines").set_defaults(
         fn=cmd_effects)
     sub.add_parser("demo", help="validate and summarise every built-in scene").set_defaults(

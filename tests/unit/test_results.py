@@ -91,3 +91,11 @@ def test_balance_error_is_fraction_of_external_work():
     """W_ext = 10, stored + dissipated = 9.5 → balance error 0.05."""
     assert results.balance_error(10.0, {"kinetic": 2.0, "plastic": 7.5}) == pytest.approx(0.05)
     assert results.balance_error(0.0, {"kinetic": 0.0}) == 0.0
+
+
+def test_tool_loads_convention():
+    """A unit push in +x on the tool at (0, 1e-3) gives Fc = 1, Ft = 0 and M = −1e-3 (a push
+    in +x above the tip turns the tool clockwise); a push in +y at x = 2e-3 gives Ft = 1 and
+    M = +2e-3."""
+    assert results.tool_loads([[0.0, 1e-3]], [[1.0, 0.0]]) == (1.0, 0.0, -1e-3)
+    assert results.tool_loads([[2e-3, 0.0]], [[0.0, 1.0]]) == (0.0, 1.0, 2e-3)
