@@ -17,6 +17,7 @@ which :func:`load` reads back to the same hash.
 from __future__ import annotations
 
 import copy
+import functools
 import dataclasses
 import hashlib
 import json
@@ -280,7 +281,10 @@ class Scene:
             "outputs": spec.dump(self.outputs),
         }
 
-    @property
+    def __hash__(self) -> int:
+        return hash(self.hash)
+
+    @functools.cached_property
     def hash(self) -> str:
         """Stable content hash (16 hex digits) of everything that changes a result: not the
         name, description or source file."""

@@ -1,0 +1,175 @@
+"""The study runner: cases cached by scene hash and code version, resumed after a kill, run in
+parallel behind a ``concurrent.futures`` executor.
+
+A *case* is one scene and one method. Its result folder is
+``<root>/<method>/<scene>-r<N>-<scene hash>-<code version>``; the case is **done** when that
+folder's ``summary.json`` says ``complete`` or ``distorted`` (a ``failed`` case is run again).
+A case that was interrupted — the study killed, even by SIGKILL — is resumed from the engine's
+checkpoint in its folder. Each running case holds an ``flock`` on ``<folder>/.lock`` (released
+by the kernel when its process dies), so a restarted study never runs a case twice at once.
+
+The executor is injectable (``executor=`` any ``concurrent.futures.Executor`` factory), so a
+cluster executor (``mpi4py.futures.MPIPoolExecutor``, Dask's ``Client.get_executor()``) can
+replace the default local process pool.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import fcntl
+import hashlib
+import importlib
+import multiprocessing
+import os
+import sys
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from cutting import results
+from cutting import scene as sc
+
+DONE = ("complete", "distorted")
+
+
+@lru_cache(maxsize=None)
+def code_version(method: str) -> str:
+    """8 hex digits over the sources a result of ``method`` depends on (``cutting`` and the
+    engine package): editing either invalidates the cache for that method."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for pkg in ("cutting", method):
+        for p in sorted((root / pkg).rglob("*.py")):
+            h.update(p.relative_to(root).as_posix().encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:8]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One simulation of a study: a scene run with a method."""
+
+    scene: sc.Scene
+    method: str
+    label: str = ""
+
+    def folder(self, root: Path) -> Path:
+        s = self.scene
+        return (Path(root) / self.method /
+                f"{s.name}-r{s.resolution.cells_across_t0}-{s.hash}-{code_version(self.method)}")
+
+
+def case_status(folder: Path) -> str:
+    """'done', 'partial' (a started run to resume) or 'new'."""
+    summ = results.read_summary(folder)
+    if summ is not None and summ.get("status") in DONE:
+        return "done"
+    if folder.exists() and any(folder.glob("checkpoint*")):
+        return "partial"
+    return "new"
+
+
+def _load_fn(path: str):
+    mod, _, name = path.partition(":")
+    return getattr(importlib.import_module(mod), name)
+
+
+def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int) -> dict:
+    """Run one case in a worker process (arguments are plain strings: picklable anywhere)."""
+    import tempfile
+
+    if threads:
+        os.environ.setdefault("NUMBA_NUM_THREADS", str(threads))
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    lock = open(out / ".lock", "w")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # waits for a still-running copy of this case
+        summ = results.read_summary(out)
+        if summ is not None and summ.get("status") in DONE:
+            return summ  # finished by the other copy meanwhile
+        with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+            f.write(scene_toml)
+        try:
+            scene = sc.load(f.name)
+        finally:
+            os.unlink(f.name)
+        resume = any(out.glob("checkpoint*"))
+        return _load_fn(run_fn)(scene, method, out, resume=resume, progress=False)
+    finally:
+        fcntl.flock(lock, fcntl.LOCK_UN)
+        lock.close()
+
+
+class StudyProgress:
+    """One line per change: cases done / running / left and an ETA from finished wall times."""
+
+    def __init__(self, name: str, total: int, stream=None):
+        self.name, self.total = name, total
+        self.stream = stream or sys.stderr
+        self.t0 = time.perf_counter()
+        self.done = self.cached = 0
+        self.running = 0
+
+    def show(self, msg: str = ""):
+        wall = time.perf_counter() - self.t0
+        ran = self.done - self.cached
+        left = self.total - self.done
+        eta = wall / ran * left / max(self.running, 1) if ran else float("nan")
+        eta_s = f"{eta:,.0f} s" if eta == eta else "--"
+        self.stream.write(f"[{self.name}] {self.done}/{self.total} done ({self.cached} cached), "
+                          f"{self.running} running, {left} left, elapsed {wall:,.0f} s, "
+                          f"ETA {eta_s}  {msg}\n")
+        self.stream.flush()
+
+
+def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: str = "study",
+              run_fn: str = "studies.runner:run_one", stream=None) -> dict[Case, dict]:
+    """Run the cases that are not done (in parallel, ``jobs`` at a time) and return
+    ``{case: summary}`` for all of them. Finished cases are read, never recomputed."""
+    root = Path(root)
+    out: dict[Case, dict] = {}
+    todo: list[Case] = []
+    prog = StudyProgress(name, len(cases), stream)
+    for c in cases:
+        folder = c.folder(root)
+        if case_status(folder) == "done":
+            out[c] = results.read_summary(folder)
+            prog.done += 1
+            prog.cached += 1
+        else:
+            todo.append(c)
+    prog.show("starting" if todo else "all cached")
+    if not todo:
+        return out
+    threads = max(1, (os.cpu_count() or 1) // max(jobs, 1))
+    if executor is None:
+        ctx = multiprocessing.get_context("spawn")
+        executor = lambda: cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)  # noqa: E731
+    with executor() as ex:
+        futs = {}
+        for c in todo:
+            f = ex.submit(_worker, c.scene.to_toml(), c.method, str(c.folder(root)), run_fn,
+                          threads)
+            futs[f] = c
+        prog.running = min(jobs, len(todo))
+        for f in cf.as_completed(futs):
+            c = futs[f]
+            try:
+                summ = f.result()
+            except Exception as exc:  # a crashed case: record it, keep the study going
+                summ = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+            out[c] = summ
+            prog.done += 1
+            prog.running = min(jobs, prog.total - prog.done)
+            prog.show(f"{c.scene.name} ({c.method}): {summ.get('status')}"
+                      + (f" in {summ['wall_time_s']:.0f} s" if "wall_time_s" in summ else ""))
+    return out
+
+
+def run_one(scene, method, out, *, resume=False, progress=False) -> dict:
+    """Default case function: the engine of ``method`` (see :mod:`studies.run`)."""
+    from studies.run import run_scene
+
+    return run_scene(scene, method, out, resume=resume, progress=progress)

@@ -1,0 +1,29 @@
+"""A stand-in engine for runner tests: ``outputs.frames`` steps of ``STEP_S`` seconds each,
+a checkpoint after every step, a line in ``calls.log`` per call, a valid summary at the end."""
+
+import json
+import time
+from pathlib import Path
+
+from cutting import results
+
+STEP_S = 0.05
+
+
+def run(scene, method, out, *, resume=False, progress=False):
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ck = out / "checkpoint.json"
+    start = json.loads(ck.read_text())["step"] if (resume and ck.exists()) else 0
+    with open(out / "calls.log", "a") as f:
+        f.write(f"start resume={resume} from={start}\n")
+    n = scene.outputs.frames
+    for k in range(start, n):
+        time.sleep(STEP_S)
+        results.write_json_atomic(ck, {"step": k + 1})
+    summary = dict(status="complete", method=method, scene=scene.name, scene_hash=scene.hash,
+                   steps=n, wall_time_s=n * STEP_S, n_particles=1, steady=None,
+                   energy={"balance_error": 0.0}, mass_lost_fraction=0.0,
+                   versions=results.versions(), peak_rss_mb=1.0, git_commit="test")
+    results.write_json_atomic(out / "summary.json", summary)
+    return summary
