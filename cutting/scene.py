@@ -17,8 +17,8 @@ which :func:`load` reads back to the same hash.
 from __future__ import annotations
 
 import copy
-import functools
 import dataclasses
+import functools
 import hashlib
 import json
 import math

@@ -24,7 +24,7 @@ import os
 import sys
 import time
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from cutting import results
@@ -33,7 +33,7 @@ from cutting import scene as sc
 DONE = ("complete", "distorted")
 
 
-@lru_cache(maxsize=None)
+@cache
 def code_version(method: str) -> str:
     """8 hex digits over the sources a result of ``method`` depends on (``cutting`` and the
     engine package): editing either invalidates the cache for that method."""

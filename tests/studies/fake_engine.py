@@ -27,3 +27,25 @@ def run(scene, method, out, *, resume=False, progress=False):
                    versions=results.versions(), peak_rss_mb=1.0, git_commit="test")
     results.write_json_atomic(out / "summary.json", summary)
     return summary
+
+
+def run_converging(scene, method, out, *, resume=False, progress=False):
+    """Manufactured steady forces ``F(N) = F∞ + C N^-p`` (N cells across t0, p = 1.5 for SPH,
+    2 for FE), wall time ∝ N³; counts its calls in ``calls.log``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "calls.log", "a") as f:
+        f.write("run\n")
+    n = scene.resolution.cells_across_t0
+    p = 1.5 if method == "sph" else 2.0
+    fc = 100e3 + 80e3 * n**-p
+    steady = {"Fc": fc, "Ft": 0.3 * fc, "M": 0.01 * fc * 1e-3, "Fc_spread": 1.0,
+              "Ft_spread": 1.0, "M_spread": 0.0}
+    eff = scene.effects_for(method)
+    summary = dict(status="complete", method=method, scene=scene.name, scene_hash=scene.hash,
+                   steps=100 * n, wall_time_s=1e-3 * n**3 * (1 + 0.1 * len(eff)),
+                   n_particles=n * n, steady=steady, energy={"balance_error": 0.0},
+                   mass_lost_fraction=0.0, versions=results.versions(), peak_rss_mb=50 + n,
+                   git_commit="test")
+    results.write_json_atomic(out / "summary.json", summary)
+    return summary

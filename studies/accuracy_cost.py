@@ -1,0 +1,82 @@
+"""Study ``accuracy_cost``: what accuracy in the cutting force costs in wall time and memory.
+
+For each method, the ``baseline`` resolution ladder of ``fig7`` (the same cached runs):
+the error of each run's steady Fc against that method's Richardson-extrapolated value, plotted
+against wall time and peak memory (log–log), and a table of the wall time needed for 10 %, 5 %
+and 2 % error from a power-law fit ``error = a · time^b`` through the ladder (marked
+"extrapolated" outside the measured range).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from studies import plots
+from studies.base import Study
+from studies.fig7 import convergence_table, ladder_cases
+
+TARGETS = (0.10, 0.05, 0.02)
+
+
+def time_to_error(times, errors, target):
+    """(time, 'measured'|'extrapolated'|None) for ``target`` from a log–log fit."""
+    t = np.asarray(times, float)
+    e = np.asarray(errors, float)
+    ok = (t > 0) & (e > 0) & np.isfinite(e)
+    if ok.sum() < 2:
+        return None, None
+    b, a = np.polyfit(np.log(t[ok]), np.log(e[ok]), 1)
+    if b >= 0:
+        return None, None  # error does not fall with cost: no estimate
+    tt = math.exp((math.log(target) - a) / b)
+    kind = "measured" if e[ok].min() <= target <= e[ok].max() else "extrapolated"
+    return tt, kind
+
+
+class AccuracyCost(Study):
+    name = "accuracy_cost"
+    title = "What accuracy costs: error in Fc vs wall time and memory, per method"
+    methods = ("sph", "fem")
+    scene = "baseline"
+
+    def cases(self, level):
+        return ladder_cases(self.scene, level, self.methods)
+
+    def write(self, rep, done, root, level):
+        fig, axes = plots.figure(2, 1, width=4.6)
+        rows, table, headline = [], [], {}
+        for m in self.methods:
+            ns, vals, res = convergence_table(done, m, "Fc")
+            if res is None or not math.isfinite(res["f_ext"]):
+                continue
+            runs = sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()
+                           if c.method == m and s.get("status") == "complete"
+                           and s.get("steady")), key=lambda x: x[0])
+            err = [abs(s["steady"]["Fc"] - res["f_ext"]) / abs(res["f_ext"]) for _, s in runs]
+            wall = [s["wall_time_s"] for _, s in runs]
+            mem = [s["peak_rss_mb"] for _, s in runs]
+            st = plots.METHOD_STYLE[m]
+            axes[0, 0].loglog(wall, np.maximum(err, 1e-6), **st)
+            axes[0, 1].loglog(mem, np.maximum(err, 1e-6), **st)
+            for (n, s), e in zip(runs, err, strict=True):
+                rows.append([m, n, s.get("n_particles", s.get("n_cells")), s["steady"]["Fc"] / 1e3,
+                             100 * e, s["wall_time_s"], s["peak_rss_mb"]])
+            for target in TARGETS:
+                tt, kind = time_to_error(wall, err, target)
+                table.append([m, f"{100 * target:.0f} %", tt, kind or "no estimate"])
+                headline[f"{m}_t{int(100 * target)}"] = tt
+        for ax, xl in zip(axes[0], ("wall time [s]", "peak memory [MiB]"), strict=True):
+            ax.set_xlabel(xl)
+            ax.set_ylabel("|Fc − Fc_ext| / Fc_ext")
+            ax.grid(alpha=0.3, which="both")
+            ax.legend(fontsize=8)
+        plots.save(fig, rep.figure("accuracy_cost.png",
+                                   "Error in steady Fc against wall time and memory"))
+        rep.table("accuracy_cost_runs", ["method", "cells across t0", "particles / cells",
+                                         "Fc N/mm", "error %", "wall s", "peak MiB"], rows,
+                  caption="The ladder (error against the method's own extrapolated Fc)")
+        rep.table("time_to_error", ["method", "error in Fc", "wall time s", "how"], table,
+                  caption="Wall time to reach a given error in Fc (power-law fit of the ladder)")
+        return headline

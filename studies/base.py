@@ -1,0 +1,144 @@
+"""Studies: declared cases, run through the runner, reports that only read results.
+
+A :class:`Study` names the report figure it reproduces, declares its cases for a level
+(``quick``: minutes on two cores; ``full``: the report's resolutions, hours) and writes its report
+folder from the cached results. Writing a report never runs a simulation: :func:`run_study`
+runs the missing cases first, :func:`report_study` only reads.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from cutting import results
+from studies.runner import Case, code_version, run_cases
+
+LEVELS = ("quick", "full")
+CACHE = Path("runs") / "cache"
+REPORTS = Path("reports")
+
+
+@dataclass
+class Report:
+    """A study's report folder being written: Markdown, figures, tables, provenance."""
+
+    folder: Path
+    title: str
+    lines: list[str] = field(default_factory=list)
+
+    def __post_init__(self):
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def text(self, s: str = ""):
+        self.lines.append(s)
+
+    def figure(self, name: str, caption: str) -> Path:
+        """Path for a PNG and its Markdown entry (the caller saves the image there)."""
+        self.lines += [f"![{caption}]({name})", "", f"*{caption}*", ""]
+        return self.folder / name
+
+    def table(self, name: str, header: list[str], rows: list[list], caption: str = ""):
+        """A Markdown table in the README and the same rows as ``name``.csv."""
+        with open(self.folder / f"{name}.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(header)
+            w.writerows(rows)
+        if caption:
+            self.lines += [f"**{caption}** ([{name}.csv]({name}.csv))", ""]
+        self.lines.append("| " + " | ".join(header) + " |")
+        self.lines.append("|" + "---|" * len(header))
+        for r in rows:
+            self.lines.append("| " + " | ".join(_cell(x) for x in r) + " |")
+        self.lines.append("")
+
+    def write(self, provenance: dict):
+        with open(self.folder / "provenance.json", "w") as f:
+            json.dump(provenance, f, indent=2)
+        prov = ["", "## Provenance", "",
+                f"- level: {provenance.get('level')}",
+                f"- git commit: {provenance.get('git_commit')}",
+                f"- code versions: {provenance.get('code_versions')}",
+                f"- machine: {provenance.get('machine')}",
+                f"- written: {provenance.get('written')}",
+                f"- cases: {len(provenance.get('cases', []))} (scene hashes and wall times in "
+                "[provenance.json](provenance.json))", ""]
+        (self.folder / "README.md").write_text("\n".join([f"# {self.title}", "", *self.lines,
+                                                          *prov]))
+
+
+def _cell(x) -> str:
+    if isinstance(x, float):
+        return f"{x:.4g}"
+    return "" if x is None else str(x)
+
+
+class Study:
+    """Base class: subclasses set ``name``, ``title``, ``figure`` and implement ``cases`` and
+    ``write``."""
+
+    name = "study"
+    title = ""
+    figure = ""  # the report's caption of the figure reproduced (or '' for extensions)
+    methods: tuple[str, ...] = ("sph",)
+
+    def cases(self, level: str) -> list[Case]:
+        raise NotImplementedError
+
+    def write(self, rep: Report, done: dict[Case, dict], root: Path, level: str) -> dict:
+        """Fill the report from the finished cases; return headline numbers (for the index)."""
+        raise NotImplementedError
+
+
+def provenance(study: Study, level: str, done: dict[Case, dict], root: Path) -> dict:
+    return {
+        "study": study.name,
+        "level": level,
+        "git_commit": results.git_commit(),
+        "code_versions": {m: code_version(m) for m in sorted({c.method for c in done})},
+        "machine": results.environment(),
+        "written": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "cases": [{"scene": c.scene.name, "method": c.method, "hash": c.scene.hash,
+                   "resolution": c.scene.resolution.cells_across_t0,
+                   "folder": os.path.relpath(c.folder(root)),
+                   "status": s.get("status"), "wall_time_s": s.get("wall_time_s")}
+                  for c, s in done.items()],
+    }
+
+
+def run_study(study: Study, level: str, *, jobs: int = 1, root=CACHE, reports=REPORTS,
+              executor=None, run_fn: str = "studies.runner:run_one") -> dict:
+    """Run the missing cases of ``study`` at ``level``, then write its report."""
+    cases = study.cases(level)
+    run_cases(cases, root, jobs=jobs, executor=executor, name=f"{study.name}/{level}",
+              run_fn=run_fn)
+    return report_study(study, level, root=root, reports=reports)
+
+
+def report_study(study: Study, level: str, *, root=CACHE, reports=REPORTS) -> dict:
+    """Write ``reports/<study>/`` from cached results only (missing cases are listed, never
+    run)."""
+    root = Path(root)
+    done: dict[Case, dict] = {}
+    missing = []
+    for c in study.cases(level):
+        s = results.read_summary(c.folder(root))
+        if s is not None:
+            done[c] = s
+        else:
+            missing.append(c)
+    rep = Report(Path(reports) / study.name, study.title)
+    if study.figure:
+        rep.text(f"Reproduces SAND97-1961, {study.figure}")
+        rep.text()
+    if missing:
+        rep.text("Cases without results (run `cutbench study " + study.name + "`): "
+                 + ", ".join(f"{c.scene.name} ({c.method})" for c in missing))
+        rep.text()
+    headline = study.write(rep, done, root, level)
+    rep.write(provenance(study, level, done, root))
+    return headline

@@ -1,0 +1,85 @@
+"""Study ``effect_cost``: the time per step of each effect and what it changes in Fc.
+
+The ``baseline`` at one resolution, per method: every effect on, then each effect switched off
+in turn (with the effects that need it: switching off ``plasticity`` also drops ``failure`` and
+``element_deletion``). Reported: time per step, its change against all-on, and the change of
+the steady Fc.
+"""
+
+from __future__ import annotations
+
+from cutting import effects as fx
+from cutting import scene as sc
+from studies import plots
+from studies.base import Study
+from studies.runner import Case
+
+RESOLUTION = {"quick": 6, "full": 16}
+
+
+def without(scene, method, name):
+    """``scene`` with effect ``name`` off for ``method``, and every effect that needs it off
+    wherever it is listed (so the scene stays valid for both methods)."""
+    tables = {"effects": scene.effects, "sph.effects": scene.sph_effects,
+              "fem.effects": scene.fem_effects}
+    where = "effects" if name in scene.effects else f"{method}.effects"
+    sets = [f"{where}.{name}=false"]
+    if where == "effects":  # a shared effect: its dependents go too, in every table
+        for tname, table in tables.items():
+            for n in table:
+                if name in fx.REGISTRY[n].requires:
+                    sets.append(f"{tname}.{n}=false")
+    else:
+        for n in tables[where]:
+            if name in fx.REGISTRY[n].requires:
+                sets.append(f"{where}.{n}=false")
+    return sc.apply_overrides(scene, sets)
+
+
+class EffectCost(Study):
+    name = "effect_cost"
+    title = "What each effect costs per step, and what it changes in Fc"
+    methods = ("sph", "fem")
+    scene = "baseline"
+
+    def cases(self, level):
+        out = []
+        for m in self.methods:
+            base = sc.load(self.scene).with_resolution(RESOLUTION[level])
+            out.append(Case(base, m, "all on"))
+            for name in base.effects_for(m):
+                out.append(Case(without(base, m, name), m, f"no {name}"))
+        return out
+
+    def write(self, rep, done, root, level):
+        rows, headline = [], {}
+        fig, axes = plots.figure(2, 1, width=5.0, height=4.0)
+        for k, m in enumerate(self.methods):
+            ref = next((s for c, s in done.items() if c.method == m and c.label == "all on"),
+                       None)
+            if not ref or not ref.get("steps"):
+                continue
+            t_ref = ref["wall_time_s"] / ref["steps"]
+            fc_ref = (ref.get("steady") or {}).get("Fc")
+            labels, costs = [], []
+            for c in self.cases(level):
+                s = done.get(c)
+                if c.method != m or s is None or not s.get("steps"):
+                    continue
+                tps = s["wall_time_s"] / s["steps"]
+                fc = (s.get("steady") or {}).get("Fc")
+                dfc = 100 * (fc - fc_ref) / fc_ref if (fc is not None and fc_ref) else None
+                rows.append([m, c.label, s.get("status"), 1e3 * tps, 100 * (tps - t_ref) / t_ref,
+                             fc / 1e3 if fc is not None else None, dfc])
+                labels.append(c.label)
+                costs.append(1e3 * tps)
+            ax = axes[0, k]
+            ax.barh(labels, costs, color=plots.METHOD_STYLE[m]["color"])
+            ax.set_xlabel("wall time per step [ms]")
+            ax.set_title(plots.METHOD_STYLE[m]["label"])
+            headline[m] = {"ms_per_step_all_on": 1e3 * t_ref}
+        plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn"))
+        rep.table("effect_cost", ["method", "case", "status", "ms / step", "Δ time %",
+                                  "steady Fc N/mm", "Δ Fc %"], rows,
+                  caption="Cost and effect of each effect (baseline)")
+        return headline

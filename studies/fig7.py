@@ -1,0 +1,103 @@
+"""Study ``fig7``: steady cutting force, thrust force and tool moment vs resolution.
+
+SAND97-1961 Fig. 7: "Convergence of the SPH calculation is investigated by examination of the
+convergence of reaction forces and moments on the cutting tool" — +30° rake, t0 = 0.01 in.
+Here both methods run the ``baseline`` scene on a ladder of resolutions (cells across t0);
+the finest three give Richardson's extrapolated value, the observed order and Roache's GCI
+(:mod:`studies.convergence`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cutting import scene as sc
+from cutting.units import LBF_PER_IN
+from studies import plots
+from studies.base import Study
+from studies.convergence import richardson
+from studies.runner import Case
+
+LADDERS = {"quick": {"sph": (4, 6, 9), "fem": (4, 6, 9)},
+           "full": {"sph": (8, 12, 18, 27), "fem": (8, 12, 18, 27)}}
+QUANTITIES = (("Fc", "N/mm", 1e-3), ("Ft", "N/mm", 1e-3), ("M", "N·m/m", 1.0))
+
+
+def ladder_cases(scene_name: str, level: str, methods=("sph", "fem")) -> list[Case]:
+    out = []
+    for m in methods:
+        for n in LADDERS[level][m]:
+            out.append(Case(sc.load(scene_name).with_resolution(n), m, f"{m} N={n}"))
+    return out
+
+
+def convergence_table(done: dict, method: str, quantity: str):
+    """(resolutions, values, richardson dict or None) of the steady ``quantity``."""
+    pts = sorted((c.scene.resolution.cells_across_t0, s["steady"][quantity])
+                 for c, s in done.items()
+                 if c.method == method and s.get("status") == "complete" and s.get("steady"))
+    if len(pts) < 3:
+        return [p[0] for p in pts], [p[1] for p in pts], None
+    finest = pts[-3:]
+    res = richardson([1.0 / n for n, _ in finest], [v for _, v in finest])
+    return [p[0] for p in pts], [p[1] for p in pts], res
+
+
+class Fig7(Study):
+    name = "fig7"
+    title = "Fig. 7 — convergence of tool forces and moment with resolution (+30° rake)"
+    figure = ("Fig. 7: convergence of the SPH calculation is investigated by examination of the "
+              "convergence of reaction forces and moments on the cutting tool.")
+    methods = ("sph", "fem")
+    scene = "baseline"
+
+    def cases(self, level):
+        return ladder_cases(self.scene, level, self.methods)
+
+    def write(self, rep, done, root, level):
+        fig, axes = plots.figure(3, 1, width=4.2)
+        rows, headline = [], {}
+        for k, (q, unit, scale) in enumerate(QUANTITIES):
+            ax = axes[0, k]
+            for m in self.methods:
+                ns, vals, res = convergence_table(done, m, q)
+                if not ns:
+                    continue
+                st = plots.METHOD_STYLE[m]
+                ax.plot(ns, np.array(vals) * scale, **st)
+                if res and math.isfinite(res["f_ext"]):
+                    ax.axhline(res["f_ext"] * scale, color=st["color"], ls="--", lw=0.8)
+                    ax.errorbar([ns[-1]], [vals[-1] * scale],
+                                yerr=[abs(res["gci_fine"] * vals[-1] * scale)],
+                                color=st["color"], capsize=4, lw=0)
+                    rows.append([m, q, unit, *[v * scale for v in vals[-3:]], res["p"],
+                                 res["f_ext"] * scale, 100 * res["gci_fine"],
+                                 100 * res["gci_medium"], res["oscillatory"]])
+                    headline[f"{m}_{q}"] = {"p": res["p"], "f_ext": res["f_ext"],
+                                            "gci_fine": res["gci_fine"]}
+            ax.set_xlabel("cells across t0")
+            ax.set_ylabel(f"steady {q} [{unit}]")
+            ax.set_xscale("log")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+        rep.text("Steady values come from the force history by the drift test "
+                 "(`cutting.steady`); dashed lines are Richardson's extrapolated values from the "
+                 "three finest resolutions, the bar on the finest point its GCI.")
+        rep.text()
+        plots.save(fig, rep.figure("fig7_convergence.png",
+                                   "Steady Fc, Ft and M vs resolution, both methods"))
+        rep.table("fig7_gci", ["method", "quantity", "unit", "coarse", "medium", "fine",
+                               "observed order p", "extrapolated", "GCI fine %",
+                               "GCI medium %", "oscillatory"], rows,
+                  caption="Richardson extrapolation and GCI (Celik et al. 2008, Fs = 1.25)")
+        lbf = [[c.method, c.scene.resolution.cells_across_t0,
+                s["steady"]["Fc"] / LBF_PER_IN if s.get("steady") else None,
+                s["steady"]["Ft"] / LBF_PER_IN if s.get("steady") else None,
+                s.get("status"), s.get("wall_time_s")] for c, s in sorted(
+                    done.items(), key=lambda kv: (kv[0].method,
+                                                  kv[0].scene.resolution.cells_across_t0))]
+        rep.table("fig7_runs", ["method", "cells across t0", "Fc lbf/in", "Ft lbf/in",
+                                "status", "wall s"], lbf, caption="All runs, inch–pound units")
+        return headline

@@ -1,0 +1,58 @@
+"""Study ``theory``: Merchant and Lee–Shaffer beside every simulated case.
+
+For each case of the other studies: shear angle φ, Fc, Ft (per unit width) and chip thickness
+ratio r from both closed forms (τ_s = σ_y/√3, μ of the scene), and — where the case has been
+run — the simulated steady Fc and Ft.
+"""
+
+from __future__ import annotations
+
+import math
+
+from cutting import theory
+from cutting.units import LBF_PER_IN
+from studies.base import Study
+
+
+class TheoryStudy(Study):
+    name = "theory"
+    title = "Slip-line and shear-plane theories beside the simulations"
+    figure = ""
+
+    def __init__(self, others):
+        self.others = others
+
+    def cases(self, level):
+        seen, out = set(), []
+        for st in self.others:
+            for c in st.cases(level):
+                if (c.scene.hash, c.method) not in seen:
+                    seen.add((c.scene.hash, c.method))
+                    out.append(c)
+        return out
+
+    def write(self, rep, done, root, level):
+        rep.text("τ_s = σ_y/√3 (no hardening): the theories bound the shear flow stress from "
+                 "below, so simulated forces of a hardening material should exceed them.")
+        rep.text()
+        rows = []
+        for c in self.cases(level):
+            s = c.scene
+            th = theory.for_scene(s)
+            m, ls = th["merchant"], th["lee_shaffer"]
+            sim = (done.get(c) or {}).get("steady") or {}
+            rows.append([
+                s.name, c.method, round(math.degrees(s.tool.rake), 3), s.t0 / 0.0254,
+                math.degrees(m["phi"]), m["Fc"] / 1e3, m["Ft"] / 1e3, m["r"],
+                math.degrees(ls["phi"]) if ls else None, ls["Fc"] / 1e3 if ls else None,
+                ls["r"] if ls else None,
+                sim.get("Fc", math.nan) / 1e3 if sim else None,
+                sim.get("Ft", math.nan) / 1e3 if sim else None,
+                m["Fc"] / LBF_PER_IN,
+            ])
+        rep.table("theory", ["scene", "method", "rake °", "t0 in", "Merchant φ °",
+                             "Merchant Fc N/mm", "Merchant Ft N/mm", "Merchant r",
+                             "Lee–Shaffer φ °", "Lee–Shaffer Fc N/mm", "Lee–Shaffer r",
+                             "simulated Fc N/mm", "simulated Ft N/mm", "Merchant Fc lbf/in"],
+                  rows, caption="Closed forms and simulations, forces per unit width")
+        return {"cases": len(rows)}
