@@ -6,6 +6,9 @@
     cutbench effects                     the effects a scene can ask for, and which engines have them
     cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume]
                                          simulate a scene; writes a result folder
+    cutbench study NAME --level quick|full [--jobs N]
+                                         run a study's missing cases and write reports/NAME/
+    cutbench report --level quick|full   every study, then reports/README.md (the index)
     cutbench demo                        validate and summarise every built-in scene
 
 ``validate`` and ``show`` take ``--set key.path=value`` (repeatable) and ``--method sph|fem``.
@@ -110,6 +113,31 @@ def cmd_run(args) -> int:
     return 0 if summary["status"] in ("complete", "distorted") else 1
 
 
+def cmd_study(args) -> int:
+    from studies.base import report_study, run_study
+    from studies.registry import studies
+
+    reg = studies()
+    if args.name not in reg:
+        raise SceneError(f"unknown study (studies: {', '.join(reg)})", key=args.name,
+                         file="study")
+    st = reg[args.name]
+    if args.report_only:
+        head = report_study(st, args.level, root=args.cache, reports=args.reports)
+    else:
+        head = run_study(st, args.level, jobs=args.jobs, root=args.cache, reports=args.reports)
+    print(f"{st.name}: report in {args.reports}/{st.name}/README.md  {head}")
+    return 0
+
+
+def cmd_report(args) -> int:
+    from studies.report import build_all
+
+    build_all(args.level, jobs=args.jobs, root=args.cache, reports=args.reports,
+              report_only=args.report_only)
+    return 0
+
+
 def cmd_effects(args) -> int:
     for name, engines, meaning in fx.describe():
         print(f"{name:24s} {engines:8s} {meaning}")
@@ -168,6 +196,19 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--resume", action="store_true", help="continue a killed run from its checkpoint")
     q.add_argument("--quiet", action="store_true", help="no progress line")
     q.set_defaults(fn=cmd_run)
+    for name, helptext in (("study", "run one study and write its report"),
+                           ("report", "run every study and write reports/README.md")):
+        q = sub.add_parser(name, help=helptext)
+        if name == "study":
+            q.add_argument("name", help="fig2, fig3, fig4, fig5, fig6, fig7, accuracy_cost, "
+                                        "effect_cost, theory")
+        q.add_argument("--level", choices=("quick", "full"), default="quick")
+        q.add_argument("--jobs", type=int, default=1, help="cases run in parallel")
+        q.add_argument("--cache", default="runs/cache", help="result cache (default runs/cache)")
+        q.add_argument("--reports", default="reports", help="report folder (default reports)")
+        q.add_argument("--report-only", action="store_true",
+                       help="write the report from cached results, run nothing")
+        q.set_defaults(fn=cmd_study if name == "study" else cmd_report)
     sub.add_parser("effects", help="list the effects and their engines").set_defaults(
         fn=cmd_effects)
     sub.add_parser("demo", help="validate and summarise every built-in scene").set_defaults(

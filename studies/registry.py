@@ -1,0 +1,15 @@
+"""All studies by name, in the order the report index shows them."""
+
+from __future__ import annotations
+
+from studies.accuracy_cost import AccuracyCost
+from studies.effect_cost import EffectCost
+from studies.fig7 import Fig7
+from studies.theory_study import TheoryStudy
+
+
+def studies() -> dict:
+    core = [Fig7(), AccuracyCost(), EffectCost()]
+    out = {s.name: s for s in core}
+    out["theory"] = TheoryStudy(core)
+    return out

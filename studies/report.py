@@ -1,0 +1,34 @@
+"""``cutbench report``: every study at one level, then ``reports/README.md``, the index that
+puts the report's figure captions beside the reproduced figures."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from studies.base import report_study, run_study
+from studies.registry import studies
+
+
+def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports",
+              report_only: bool = False) -> dict:
+    reg = studies()
+    heads = {}
+    t0 = time.perf_counter()
+    for k, (name, st) in enumerate(reg.items()):
+        print(f"[report {k + 1}/{len(reg)}] {name}: {st.title}", file=sys.stderr, flush=True)
+        heads[name] = (report_study(st, level, root=root, reports=reports) if report_only
+                       else run_study(st, level, jobs=jobs, root=root, reports=reports))
+    lines = ["# cutbench reports", "",
+             f"Level **{level}**; built in {time.perf_counter() - t0:.0f} s by "
+             f"`cutbench report --level {level}`. Each study folder holds its README (figures, "
+             "tables, provenance), the PNGs and the CSV tables.", "",
+             "| study | reproduces (SAND97-1961 caption) | report |", "|---|---|---|"]
+    for name, st in reg.items():
+        cap = st.figure or f"— ({st.title})"
+        lines.append(f"| {name} | {cap} | [{name}/README.md]({name}/README.md) |")
+    lines.append("")
+    Path(reports).mkdir(parents=True, exist_ok=True)
+    (Path(reports) / "README.md").write_text("\n".join(lines))
+    return heads
