@@ -6,6 +6,9 @@ table apply to every method; those in ``[sph.effects]`` / ``[fem.effects]`` to o
 so one scene file runs with either engine. Asking an engine for an effect it lacks is an error
 naming the key (:func:`resolve`).
 
+``hourglass_control`` (in DESIGN.md's list) is not registered: the FE element (B-bar Q1 with
+full 2×2 deviatoric integration) has no hourglass modes, so there is nothing for it to do.
+
 In a scene file an effect is ``name = true`` (on, default parameters), ``name = false`` (off:
 useful to switch off an inherited effect) or ``name = { param = value, ... }`` (on, with
 parameters).
@@ -112,9 +115,6 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
             "critical": Param(1.0, "critical value of the criterion (tearing: overrides the "
                                    "material's critical_tearing when given)", gt=0.0)},
        requires=("plasticity",)),
-    _e("hourglass_control", "viscous hourglass control for reduced-integration elements "
-                            "(Flanagan–Belytschko)",
-       fem={"coefficient": Param(0.05, "hourglass viscosity coefficient", ge=0.0)}),
 )}
 
 

@@ -4,7 +4,7 @@ from cutting import effects as fx
 
 DESIGN_NAMES = ["plasticity", "failure", "element_deletion", "friction", "elastic_tool",
                 "artificial_viscosity", "conservative_smoothing", "artificial_stress",
-                "kernel_correction", "mass_scaling", "hourglass_control"]
+                "kernel_correction", "mass_scaling"]
 
 
 def test_registry_has_every_design_effect_with_meaning_and_engines():
@@ -15,7 +15,8 @@ def test_registry_has_every_design_effect_with_meaning_and_engines():
             for p in e.params[eng].values():
                 assert p.doc
     assert fx.REGISTRY["element_deletion"].engines == ("fem",)
-    assert fx.REGISTRY["hourglass_control"].engines == ("fem",)
+    # the FE element (B-bar Q1, full 2×2 deviatoric integration) has no hourglass modes
+    assert "hourglass_control" not in fx.REGISTRY
     for sph_only in ("conservative_smoothing", "artificial_stress", "kernel_correction"):
         assert fx.REGISTRY[sph_only].engines == ("sph",)
 

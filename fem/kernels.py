@@ -1,0 +1,588 @@
+r"""Compiled (numba) phases of the explicit FE step, mapped over cells and quadrature points.
+
+No dolfinx here: these kernels see plain arrays. Shapes (``nc`` cells, ``nq`` quadrature points
+per cell, ``nn`` geometry nodes):
+
+- ``x`` (nn, 3) node coordinates [m] (dolfinx geometry layout), ``cells`` (nc, 4) geometry
+  nodes of each quadrilateral in dolfinx order ``(0,0), (1,0), (0,1), (1,1)``;
+- ``L`` (nc, nq, 5): velocity gradient ``(Lxx, Lxy, Lyx, Lyy)`` [1/s] and ``det J`` at each
+  quadrature point, as evaluated by the ``fem.Expression``;
+- ``sig`` (nc, nq, 4) Cauchy stress ``(σxx, σyy, σzz, σxy)`` [Pa]; ``eqps``, ``T`` (nc, nq);
+- ``sig_force`` (nc, nq*4): the stress the internal-force form integrates, laid out as the
+  (2, 2) quadrature coefficient ``[σ̃xx, σ̃xy, σ̃yx, σ̃yy]``.
+
+Mean-dilatation (B-bar) formulation (Hughes 1980, Nagtegaal, Parks & Rice 1974): the in-plane
+volumetric strain rate at each point is replaced by its cell mean
+``θ̄ = ∫_e tr(d) dv / ∫_e dv``, i.e. ``d̄ = d + ½(θ̄ − tr d) I₂`` (plane strain: ``d_zz = 0``).
+The matching internal force ``∫ B̄ᵀσ`` equals ``∫ σ̃ : ∇w`` with
+``σ̃ = σ − (p₂ − p̄₂) I₂``, ``p₂ = ½(σxx + σyy)`` and ``p̄₂`` its cell mean: so one ordinary form
+over a quadrature-space coefficient assembles the B-bar force. One volumetric constraint per
+cell removes volumetric locking in isochoric plastic flow; the deviatoric part keeps full 2×2
+Gauss integration, so there are no hourglass modes (no hourglass control needed).
+
+Bulk viscosity (PRONTO 2D, Taylor & Flanagan 1989): a cell pressure term
+``σ_v = ρ ℓ θ̄ (b₁ c + b₂² ℓ max(−θ̄, 0))`` added to σ̃ (linear in both signs, quadratic in
+compression), with dissipation ``σ_v θ̄ ≥ 0`` per unit volume.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cutting.laws import elastic_update, radial_return, rotate_stress, strain_increment, tearing_increment
+
+# material table columns (one row per material; see model.material_row)
+M_RHO, M_LAM, M_G, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_C, M_M, M_TCRIT = range(11)
+N_MAT_COLS = 11
+
+# corner loop (counter-clockwise in the reference square) and, per corner, the two edges
+# (from, to) that span the Jacobian there: J = [x_b − x_a, x_d − x_c]
+_CORNERS = np.array([[0, 1, 0, 2], [0, 1, 1, 3], [2, 3, 0, 2], [2, 3, 1, 3]], dtype=np.int64)
+_CORNER_NODE = np.array([0, 1, 2, 3], dtype=np.int64)
+
+
+@njit(cache=True)
+def inspect_cells(x, cells, alive, sign0, mat_id, mats, ell, area, out_bad):
+    """Distortion check and element sizes on the current geometry.
+
+    For every live cell: the Jacobian at its four corners (``J = ∂x/∂ξ`` of the bilinear map,
+    ``sign0`` the orientation at t = 0); a corner with ``sign0 · det J ≤ 0`` (or not finite)
+    means the cell has turned inside out. The first such cell is written to ``out_bad`` as
+    ``[cell, corner, J00, J01, J10, J11, det J, cx, cy]`` and the function returns its index;
+    else −1. Also fills the area and the characteristic length ``ℓ = A / max(diagonal)`` and
+    returns the CFL-limiting ``min ℓ / c`` through ``out_bad[9]``.
+    """
+    nc = cells.shape[0]
+    bad = -1
+    hmin = np.inf
+    for c in range(nc):
+        if not alive[c]:
+            continue
+        n0 = cells[c, 0]
+        n1 = cells[c, 1]
+        n2 = cells[c, 2]
+        n3 = cells[c, 3]
+        x0 = x[n0, 0]
+        y0 = x[n0, 1]
+        x1 = x[n1, 0]
+        y1 = x[n1, 1]
+        x2 = x[n2, 0]
+        y2 = x[n2, 1]
+        x3 = x[n3, 0]
+        y3 = x[n3, 1]
+        # Jacobians at the corners (columns ∂x/∂ξ, ∂x/∂η; each up to the factor ½ of [-1,1]²)
+        for k in range(4):
+            if k == 0:
+                a00, a10, a01, a11 = x1 - x0, y1 - y0, x2 - x0, y2 - y0
+            elif k == 1:
+                a00, a10, a01, a11 = x1 - x0, y1 - y0, x3 - x1, y3 - y1
+            elif k == 2:
+                a00, a10, a01, a11 = x3 - x2, y3 - y2, x2 - x0, y2 - y0
+            else:
+                a00, a10, a01, a11 = x3 - x2, y3 - y2, x3 - x1, y3 - y1
+            det = a00 * a11 - a01 * a10
+            if not (sign0[c] * det > 0.0):
+                if bad < 0:
+                    bad = c
+                    out_bad[0] = c
+                    out_bad[1] = k
+                    out_bad[2] = a00
+                    out_bad[3] = a01
+                    out_bad[4] = a10
+                    out_bad[5] = a11
+                    out_bad[6] = sign0[c] * det  # oriented: ≤ 0 when inverted
+                    out_bad[7] = 0.25 * (x0 + x1 + x2 + x3)
+                    out_bad[8] = 0.25 * (y0 + y1 + y2 + y3)
+        # area of the quad (shoelace on the loop 0, 1, 3, 2)
+        A = 0.5 * abs((x1 - x2) * (y3 - y0) - (x3 - x0) * (y1 - y2))
+        d1 = math.sqrt((x3 - x0) ** 2 + (y3 - y0) ** 2)
+        d2 = math.sqrt((x2 - x1) ** 2 + (y2 - y1) ** 2)
+        dmax = max(d1, d2)
+        area[c] = A
+        ell[c] = A / dmax if dmax > 0.0 else 0.0
+        h = ell[c] / mats[mat_id[c], M_C]
+        if h < hmin:
+            hmin = h
+    out_bad[9] = hmin
+    return bad
+
+
+@njit(cache=True)
+def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig_force,
+                  bbar, plastic, tearing, failure, b1, b2, criterion, critical, acc, dead_now):
+    """Stress update of one step on every live cell; writes the force stress ``sig_force``.
+
+    Per quadrature point: strain and spin increments from ``L`` (:func:`strain_increment`),
+    the B-bar volumetric correction, Jaumann rotation (:func:`rotate_stress`), then the radial
+    return (:func:`radial_return`) or Hooke (:func:`elastic_update`) for elastic materials,
+    and the tearing increment (:func:`tearing_increment`). ``failure``: at T ≥ T_crit a point
+    keeps only a compressive mean stress. ``criterion`` (0 none, 1 ε̄p, 2 T): a cell whose
+    mean criterion reaches ``critical`` (≤ 0: the material's T_crit) dies now (``dead_now``
+    flag; its stress is zeroed, ``alive`` cleared).
+
+    ``acc`` accumulates ``[plastic work, viscous work, elastic energy now, elastic energy of
+    cells that died now, internal work]`` per unit width [J/m]; ``acc[5]`` receives the
+    smallest ``ℓ/c · (√(1+ξ²) − ξ)`` over the live cells, ξ the bulk-viscosity damping ratio
+    ``b₁ + b₂² ℓ max(−θ̄, 0)/c`` (PRONTO's critical step with viscosity), so the next
+    step needs no separate pass over the cells.
+    """
+    nc = sig.shape[0]
+    nq = sig.shape[1]
+    w_pl = 0.0
+    w_visc = 0.0
+    e_el = 0.0
+    e_dead = 0.0
+    w_int = 0.0
+    dt_min = np.inf
+    for c in range(nc):
+        dead_now[c] = False
+        if not alive[c]:
+            for k in range(nq * 4):
+                sig_force[c, k] = 0.0
+            continue
+        m = mat_id[c]
+        rho0 = mats[m, M_RHO]
+        lam = mats[m, M_LAM]
+        G = mats[m, M_G]
+        is_plastic = plastic and mats[m, M_PLASTIC] > 0.0
+        E = G * (3.0 * lam + 2.0 * G) / (lam + G)
+        inv_E = 1.0 / E
+        nu_E = lam / (2.0 * (lam + G)) * inv_E
+        inv_4G = 0.25 / G
+        # cell volume and mean volumetric strain rate
+        vol = 0.0
+        th = 0.0
+        for q in range(nq):
+            dv = wq[q] * abs(L[c, q, 4])
+            vol += dv
+            th += dv * (L[c, q, 0] + L[c, q, 3])
+        th /= vol
+        e_cell = 0.0
+        crit_sum = 0.0
+        p2m = 0.0
+        for q in range(nq):
+            dexx, deyy, dexy, wdt = strain_increment(L[c, q, 0], L[c, q, 1], L[c, q, 2],
+                                                     L[c, q, 3], dt)
+            if bbar:
+                corr = 0.5 * (th * dt - dexx - deyy)
+                dexx += corr
+                deyy += corr
+            sxx, syy, szz, sxy = rotate_stress(sig[c, q, 0], sig[c, q, 1], sig[c, q, 2],
+                                               sig[c, q, 3], wdt)
+            dv = wq[q] * abs(L[c, q, 4])
+            # internal work at the mid-increment stress (trapezoid)
+            if failed[c, q]:
+                pm = min((sxx + syy + szz) / 3.0, 0.0)
+                nxx, nyy, nzz, nxy = elastic_update(pm, pm, pm, 0.0, dexx, deyy, dexy, lam, G)
+                pm = min((nxx + nyy + nzz) / 3.0, 0.0)
+                nxx = pm
+                nyy = pm
+                nzz = pm
+                nxy = 0.0
+            elif is_plastic:
+                nxx, nyy, nzz, nxy, ep, dep, dwp = radial_return(
+                    sxx, syy, szz, sxy, dexx, deyy, dexy, eqps[c, q], lam, G,
+                    mats[m, M_SY], mats[m, M_A], mats[m, M_N], mats[m, M_EL])
+                eqps[c, q] = ep
+                w_pl += dwp * dv
+                if tearing:
+                    T[c, q] += tearing_increment(nxx, nyy, nzz, nxy, dep, mats[m, M_M])
+                    if failure and T[c, q] >= mats[m, M_TCRIT]:
+                        failed[c, q] = True
+            else:
+                nxx, nyy, nzz, nxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy,
+                                                    lam, G)
+            w_int += 0.5 * ((sxx + nxx) * dexx + (syy + nyy) * deyy
+                            + 2.0 * (sxy + nxy) * dexy) * dv
+            sig[c, q, 0] = nxx
+            sig[c, q, 1] = nyy
+            sig[c, q, 2] = nzz
+            sig[c, q, 3] = nxy
+            # stored elastic energy density ½ σ : C⁻¹ : σ (isotropic, 3D components)
+            e_cell += (0.5 * inv_E * (nxx * nxx + nyy * nyy + nzz * nzz) - nu_E
+                       * (nxx * nyy + nyy * nzz + nzz * nxx) + 2.0 * inv_4G * nxy * nxy) * dv
+            p2m += 0.5 * (nxx + nyy) * dv
+            if criterion == 1:
+                crit_sum += eqps[c, q]
+            elif criterion == 2:
+                crit_sum += T[c, q]
+        p2m /= vol
+        if criterion > 0:
+            lim = critical if critical > 0.0 else mats[m, M_TCRIT]
+            if is_plastic and crit_sum / nq >= lim:
+                alive[c] = False
+                dead_now[c] = True
+                e_dead += e_cell
+                for q in range(nq):
+                    for k in range(4):
+                        sig[c, q, k] = 0.0
+                for k in range(nq * 4):
+                    sig_force[c, k] = 0.0
+                continue
+        e_el += e_cell
+        # bulk viscosity (cell pressure term, current density ρ0 V0/V ≈ ρ0 here)
+        sv = 0.0
+        if b1 > 0.0 or b2 > 0.0:
+            le = ell[c]
+            sv = rho0 * le * th * (b1 * mats[m, M_C] + b2 * b2 * le * max(-th, 0.0))
+            w_visc += sv * th * vol * dt
+        # the CFL step of this cell for the next step (PRONTO's critical step with viscosity)
+        cw = mats[m, M_C]
+        dtc = ell[c] / cw
+        if b1 > 0.0 or b2 > 0.0:
+            xi = b1 + b2 * b2 * ell[c] * max(-th, 0.0) / cw
+            dtc *= math.sqrt(1.0 + xi * xi) - xi
+        if dtc < dt_min:
+            dt_min = dtc
+        for q in range(nq):
+            s = 0.5 * (sig[c, q, 0] + sig[c, q, 1])
+            shift = (s - p2m) if bbar else 0.0
+            sig_force[c, 4 * q + 0] = sig[c, q, 0] - shift + sv
+            sig_force[c, 4 * q + 1] = sig[c, q, 3]
+            sig_force[c, 4 * q + 2] = sig[c, q, 3]
+            sig_force[c, 4 * q + 3] = sig[c, q, 1] - shift + sv
+    acc[0] += w_pl
+    acc[1] += w_visc
+    acc[2] = e_el
+    acc[3] += e_dead
+    acc[4] += w_int
+    acc[5] = dt_min
+
+
+@njit(cache=True)
+def cell_mass_matrix(x, cells, rho_cell, out):
+    """Row-sum lumped mass of each bilinear quad, per corner: ``∫_e ρ N_a dA`` (2×2 Gauss,
+    exact for the bilinear map) → ``out`` (nc, 4) [kg/m]."""
+    g = 1.0 / math.sqrt(3.0)
+    pts = (-g, g)
+    for c in range(cells.shape[0]):
+        for a in range(4):
+            out[c, a] = 0.0
+        X = np.empty(4)
+        Y = np.empty(4)
+        for a in range(4):
+            X[a] = x[cells[c, a], 0]
+            Y[a] = x[cells[c, a], 1]
+        for xi in pts:
+            for eta in pts:
+                s = 0.5 * (xi + 1.0)
+                t = 0.5 * (eta + 1.0)
+                N0 = (1 - s) * (1 - t)
+                N1 = s * (1 - t)
+                N2 = (1 - s) * t
+                N3 = s * t
+                dxs = -(1 - t) * X[0] + (1 - t) * X[1] - t * X[2] + t * X[3]
+                dys = -(1 - t) * Y[0] + (1 - t) * Y[1] - t * Y[2] + t * Y[3]
+                dxt = -(1 - s) * X[0] - s * X[1] + (1 - s) * X[2] + s * X[3]
+                dyt = -(1 - s) * Y[0] - s * Y[1] + (1 - s) * Y[2] + s * Y[3]
+                detj = abs(dxs * dyt - dxt * dys) * 0.25  # unit square → weight ¼ per point
+                out[c, 0] += rho_cell[c] * N0 * detj
+                out[c, 1] += rho_cell[c] * N1 * detj
+                out[c, 2] += rho_cell[c] * N2 * detj
+                out[c, 3] += rho_cell[c] * N3 * detj
+
+
+@njit(cache=True)
+def scatter_mass(cells, cell_mass, alive, out):
+    """Nodal lumped mass of the live cells: ``m_a = Σ_{live e ∋ a} m_e,a`` (geometry nodes)."""
+    out[:] = 0.0
+    for c in range(cells.shape[0]):
+        if alive[c]:
+            for a in range(4):
+                out[cells[c, a]] += cell_mass[c, a]
+
+
+@njit(cache=True)
+def contact_rigid(x, v, cand, g, k, mu, dt, ft, f, loads_pts, loads_f, sdf):
+    """Node-to-surface penalty contact of the nodes ``cand`` against the rigid tool ``g``
+    (:func:`cutting.tool.signed_distance`), Coulomb friction by a tangential elastic
+    predictor and return to the cone ``|f_t| ≤ μ f_n``.
+
+    Adds the contact forces to ``f`` (nn, 2); the forces on the tool (the opposite) are written
+    to ``loads_f`` at ``loads_pts`` (zero rows for nodes out of contact). ``ft`` (nn, 2) keeps the
+    tangential force between steps. Returns ``(friction dissipation, penalty energy)``.
+    """
+    w_fr = 0.0
+    e_pen = 0.0
+    for i in range(cand.shape[0]):
+        a = cand[i]
+        loads_pts[i, 0] = x[a, 0]
+        loads_pts[i, 1] = x[a, 1]
+        loads_f[i, 0] = 0.0
+        loads_f[i, 1] = 0.0
+        d, nx, ny = sdf(g, x[a, 0], x[a, 1])
+        if d >= 0.0:
+            ft[a, 0] = 0.0
+            ft[a, 1] = 0.0
+            continue
+        fn = -k * d
+        e_pen += 0.5 * k * d * d
+        tx = -ny
+        ty = nx
+        vt = v[a, 0] * tx + v[a, 1] * ty
+        f_t = ft[a, 0] * tx + ft[a, 1] * ty - k * vt * dt
+        lim = mu * fn
+        if abs(f_t) > lim:
+            f_t = lim if f_t > 0.0 else -lim
+        w_fr += -f_t * vt * dt
+        ft[a, 0] = f_t * tx
+        ft[a, 1] = f_t * ty
+        fx = fn * nx + f_t * tx
+        fy = fn * ny + f_t * ty
+        f[a, 0] += fx
+        f[a, 1] += fy
+        loads_f[i, 0] = -fx
+        loads_f[i, 1] = -fy
+    return w_fr, e_pen
+
+
+@njit(cache=True)
+def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
+    """Node-to-segment penalty contact of the nodes ``cand`` against a deformable body whose
+    boundary is the closed counter-clockwise node loop ``loop`` (the elastic tool).
+
+    A node is in contact when it lies inside the loop (crossing-number test) within ``gmax`` of
+    the nearest segment; the normal is that segment's outward normal, the gap its distance,
+    and the reaction is shared by the segment's two nodes by the projection parameter.
+    Coulomb friction as in :func:`contact_rigid` on the relative tangential velocity.
+    Returns ``(friction dissipation, penalty energy)``.
+    """
+    w_fr = 0.0
+    e_pen = 0.0
+    nl = loop.shape[0]
+    xmin = np.inf
+    xmax = -np.inf
+    ymin = np.inf
+    ymax = -np.inf
+    for j in range(nl):
+        xmin = min(xmin, x[loop[j], 0])
+        xmax = max(xmax, x[loop[j], 0])
+        ymin = min(ymin, x[loop[j], 1])
+        ymax = max(ymax, x[loop[j], 1])
+    for i in range(cand.shape[0]):
+        a = cand[i]
+        px = x[a, 0]
+        py = x[a, 1]
+        if px < xmin or px > xmax or py < ymin or py > ymax:
+            ft[a, 0] = 0.0
+            ft[a, 1] = 0.0
+            continue
+        inside = False
+        best = np.inf
+        bj = -1
+        bxi = 0.0
+        for j in range(nl):
+            p0 = loop[j]
+            p1 = loop[(j + 1) % nl]
+            x0 = x[p0, 0]
+            y0 = x[p0, 1]
+            x1 = x[p1, 0]
+            y1 = x[p1, 1]
+            if (y0 > py) != (y1 > py):
+                xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
+                if px < xc:
+                    inside = not inside
+            ex = x1 - x0
+            ey = y1 - y0
+            L2 = ex * ex + ey * ey
+            xi = ((px - x0) * ex + (py - y0) * ey) / L2
+            xi = min(max(xi, 0.0), 1.0)
+            dd = (px - x0 - xi * ex) ** 2 + (py - y0 - xi * ey) ** 2
+            if dd < best:
+                best = dd
+                bj = j
+                bxi = xi
+        if not inside or bj < 0 or best > gmax * gmax:
+            ft[a, 0] = 0.0
+            ft[a, 1] = 0.0
+            continue
+        p0 = loop[bj]
+        p1 = loop[(bj + 1) % nl]
+        dist = math.sqrt(best)
+        if dist <= 0.0:
+            ft[a, 0] = 0.0
+            ft[a, 1] = 0.0
+            continue
+        # normal: from the node to its nearest boundary point (outward of the tool), the
+        # gradient of the distance, so the penalty force derives from ½ k g² (conservative)
+        nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist
+        ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
+        gap = -dist
+        fn = -k * gap
+        e_pen += 0.5 * k * gap * gap
+        tx = -ny
+        ty = nx
+        vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
+        vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
+        vt = (v[a, 0] - vmx) * tx + (v[a, 1] - vmy) * ty
+        f_t = ft[a, 0] * tx + ft[a, 1] * ty - k * vt * dt
+        lim = mu * fn
+        if abs(f_t) > lim:
+            f_t = lim if f_t > 0.0 else -lim
+        w_fr += -f_t * vt * dt
+        ft[a, 0] = f_t * tx
+        ft[a, 1] = f_t * ty
+        fx = fn * nx + f_t * tx
+        fy = fn * ny + f_t * ty
+        f[a, 0] += fx
+        f[a, 1] += fy
+        f[p0, 0] -= (1.0 - bxi) * fx
+        f[p0, 1] -= (1.0 - bxi) * fy
+        f[p1, 0] -= bxi * fx
+        f[p1, 1] -= bxi * fy
+    return w_fr, e_pen
+
+
+@njit(cache=True)
+def advance(v, a_, f_int, f_c, mass, free, dt_mid, dt, x, ke_out):
+    """Central difference: ``a = (f_c − f_int)/m`` on free nodes with mass, then
+    ``v ← v + Δt_mid a`` and ``x ← x + Δt v`` (``free`` (nn, 2) 1 where the velocity is not
+    prescribed; nodes with no mass, the orphans, are frozen). Writes the kinetic energy at the
+    integer time n, ``½ m v^{n−½}·v^{n+½}`` (the form central differences conserve exactly for
+    a linear system), to ``ke_out``."""
+    ke = 0.0
+    for i in range(v.shape[0]):
+        m = mass[i]
+        for d in range(2):
+            v_old = v[i, d]
+            if m > 0.0 and free[i, d]:
+                a_[i, d] = (f_c[i, d] - f_int[i, d]) / m
+                v[i, d] += dt_mid * a_[i, d]
+            elif m <= 0.0:
+                v[i, d] = 0.0
+                a_[i, d] = 0.0
+            x[i, d] += dt * v[i, d]
+            ke += 0.5 * m * v_old * v[i, d]
+    ke_out[0] = ke
+
+
+@njit(cache=True)
+def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
+    """Node-to-segment penalty contact of the nodes ``slaves`` against the oriented segments
+    ``seg`` (ns, 2) — the live boundary facets of a body, each oriented counter-clockwise
+    around its cell so that ``(e_y, −e_x)/|e|`` is the outward normal.
+
+    The nearest segment gives the gap; where several segments share the nearest point (a
+    vertex), the node is in contact only if it is behind all of them. Only segments with a node
+    inside ``box`` = (xmin, xmax, ymin, ymax) are searched. Friction as in :func:`contact_rigid`.
+    Returns ``(friction dissipation, penalty energy)``.
+    """
+    w_fr = 0.0
+    e_pen = 0.0
+    ns = seg.shape[0]
+    for i in range(slaves.shape[0]):
+        a = slaves[i]
+        px = x[a, 0]
+        py = x[a, 1]
+        best = np.inf
+        bj = -1
+        bxi = 0.0
+        behind = True
+        for j in range(ns):
+            p0 = seg[j, 0]
+            p1 = seg[j, 1]
+            x0 = x[p0, 0]
+            y0 = x[p0, 1]
+            x1 = x[p1, 0]
+            y1 = x[p1, 1]
+            if not ((box[0] <= x0 <= box[1] and box[2] <= y0 <= box[3])
+                    or (box[0] <= x1 <= box[1] and box[2] <= y1 <= box[3])):
+                continue
+            ex = x1 - x0
+            ey = y1 - y0
+            L2 = ex * ex + ey * ey
+            if L2 <= 0.0:
+                continue
+            xi = ((px - x0) * ex + (py - y0) * ey) / L2
+            xi = min(max(xi, 0.0), 1.0)
+            dd = (px - x0 - xi * ex) ** 2 + (py - y0 - xi * ey) ** 2
+            sgn = (px - x0) * ey - (py - y0) * ex  # > 0: in front (outside)
+            if dd < best * (1.0 - 1e-9):
+                best = dd
+                bj = j
+                bxi = xi
+                behind = sgn < 0.0
+            elif dd <= best * (1.0 + 1e-9):
+                behind = behind and sgn < 0.0
+        if bj < 0 or not behind or best > gmax * gmax:
+            ft[a, 0] = 0.0
+            ft[a, 1] = 0.0
+            continue
+        p0 = seg[bj, 0]
+        p1 = seg[bj, 1]
+        dist = math.sqrt(best)
+        if dist <= 0.0:
+            ft[a, 0] = 0.0
+            ft[a, 1] = 0.0
+            continue
+        nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist  # gradient of the distance
+        ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
+        gap = -dist
+        fn = -k * gap
+        e_pen += 0.5 * k * gap * gap
+        tx = -ny
+        ty = nx
+        vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
+        vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
+        vt = (v[a, 0] - vmx) * tx + (v[a, 1] - vmy) * ty
+        f_t = ft[a, 0] * tx + ft[a, 1] * ty - k * vt * dt
+        lim = mu * fn
+        if abs(f_t) > lim:
+            f_t = lim if f_t > 0.0 else -lim
+        w_fr += -f_t * vt * dt
+        ft[a, 0] = f_t * tx
+        ft[a, 1] = f_t * ty
+        fx = fn * nx + f_t * tx
+        fy = fn * ny + f_t * ty
+        f[a, 0] += fx
+        f[a, 1] += fy
+        f[p0, 0] -= (1.0 - bxi) * fx
+        f[p0, 1] -= (1.0 - bxi) * fy
+        f[p1, 0] -= bxi * fx
+        f[p1, 1] -= bxi * fy
+    return w_fr, e_pen
+
+
+@njit(cache=True)
+def drift(x, v, dt):
+    """``x ← x + Δt v`` on the geometry nodes."""
+    for i in range(v.shape[0]):
+        x[i, 0] += dt * v[i, 0]
+        x[i, 1] += dt * v[i, 1]
+
+
+@njit(cache=True)
+def gather_nodal(v, cells, out):
+    """``out[c, a] = v[cells[c, a]]``: a nodal field packed per cell (the P1 coefficient)."""
+    for c in range(cells.shape[0]):
+        for a in range(cells.shape[1]):
+            out[c, a, 0] = v[cells[c, a], 0]
+            out[c, a, 1] = v[cells[c, a], 1]
+
+
+@njit(cache=True)
+def to_geometry(b, dof_to_geo, out):
+    """A blocked (n, 2) dof-numbered vector into geometry numbering."""
+    for i in range(dof_to_geo.shape[0]):
+        out[dof_to_geo[i], 0] = b[i, 0]
+        out[dof_to_geo[i], 1] = b[i, 1]
+
+
+@njit(cache=True)
+def reactions(free, f_int, f_c, out):
+    """``out = f_int − f_c`` on the prescribed (``free == 0``) components, 0 elsewhere."""
+    for i in range(free.shape[0]):
+        for d in range(2):
+            out[i, d] = 0.0 if free[i, d] else f_int[i, d] - f_c[i, d]
+
+
+@njit(cache=True)
+def power(nodes, f, v):
+    """``Σ_{a ∈ nodes} f_a · v_a``."""
+    p = 0.0
+    for a in nodes:
+        p += f[a, 0] * v[a, 0] + f[a, 1] * v[a, 1]
+    return p

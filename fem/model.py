@@ -1,0 +1,546 @@
+r"""Explicit updated-Lagrangian FE model in dolfinx: state, compiled forms and one time step.
+
+Discretisation (plane strain, per unit width):
+
+- bilinear quadrilaterals (Q1), velocity in ``V = P1 vector``; the mesh geometry (the same
+  bilinear map) is moved every step, ``x ← x + Δt v`` — geometry nodes and ``V`` dofs are
+  numbered differently, so a map between them is built once (:attr:`dof_to_geo`);
+- Cauchy stress in a quadrature space (2×2 Gauss, ``basix.ufl.quadrature_element``); the
+  internal force ``f_a = ∫ σ̃ : ∇w_a dv`` is ONE form compiled once (FFCx) and assembled every
+  step with the quadrature stress passed straight in as the packed coefficient;
+- the velocity gradient and ``det J`` at the quadrature points through one ``fem.Expression``;
+- the mean-dilatation (B-bar) stress update of :mod:`fem.kernels` with the pointwise laws of
+  :mod:`cutting.laws` (Jaumann/Hughes–Winget rotation, radial return, tearing);
+- row-sum lumped mass ``m_a = Σ_e ∫_e ρ0 N_a dA`` on the reference configuration (mass is
+  Lagrangian: it does not change with the motion), positive for Q1;
+- central differences: ``v^{n+½} = v^{n−½} + Δt_mid M⁻¹(f_c − f_int)``, ``x^{n+1} = x^n +
+  Δt v^{n+½}``, ``Δt`` from the CFL condition of the smallest current live element.
+
+Parallel layout: everything is indexed by local cells / local nodes (owned + ghosts) of the
+dolfinx index maps, and the assembled force is completed with ``scatter_reverse``; reductions
+(energies, loads) sum owned entries only. Only serial runs are tested.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
+
+# isort: split
+import basix
+import basix.ufl
+import dolfinx
+import ufl
+from dolfinx import fem, la
+
+from . import kernels as K
+
+QUADRATURE_DEGREE = 2  # 2×2 Gauss on the quadrilateral
+
+
+def material_row(mat, *, plastic: bool, tearing_critical: float | None = None) -> np.ndarray:
+    """One row of the kernels' material table (columns ``kernels.M_*``)."""
+    r = np.zeros(K.N_MAT_COLS)
+    r[K.M_RHO] = mat.density
+    r[K.M_LAM] = mat.lame_lambda
+    r[K.M_G] = mat.shear_modulus
+    r[K.M_C] = mat.wave_speed
+    r[K.M_M] = mat.tearing_exponent
+    if plastic and mat.plastic:
+        r[K.M_SY], r[K.M_A], r[K.M_N], r[K.M_EL] = mat.flow_params()
+        r[K.M_PLASTIC] = 1.0
+    tc = tearing_critical if tearing_critical is not None else mat.critical_tearing
+    r[K.M_TCRIT] = tc if tc is not None else np.inf
+    return r
+
+
+@dataclass
+class Options:
+    """What the model assembles (built from the scene's effects by :mod:`fem.run`)."""
+
+    plastic: bool = True
+    bbar: bool = True                   # mean-dilatation formulation (locking-free)
+    tearing: bool = False               # integrate the tearing parameter T
+    failure: bool = False               # T ≥ T_crit: only compressive pressure
+    viscosity: tuple[float, float] | None = None  # (linear b1, quadratic b2)
+    deletion: tuple[str, float] | None = None     # ("eqps"|"tearing", critical; ≤0: T_crit)
+    cfl: float = 0.5
+    friction: float = 0.0               # Coulomb μ
+    penalty: float = 1.0                # contact penalty factor (× λ+2G of the workpiece)
+
+
+@dataclass
+class Energies:
+    """Energy bookkeeping per unit width [J/m]."""
+
+    external_work: float = 0.0
+    kinetic: float = 0.0
+    elastic: float = 0.0
+    plastic: float = 0.0
+    friction: float = 0.0
+    viscous: float = 0.0
+    penalty: float = 0.0      # stored in the contact springs (part of 'other')
+    mass_lost: float = 0.0    # kinetic + elastic energy carried away by deleted cells
+    internal_work: float = 0.0
+    initial_kinetic: float = 0.0  # the workpiece starts at the cutting speed
+
+    def as_row(self) -> dict:
+        """History/summary terms; the initial kinetic energy counts as work put in (the
+        driven boundaries hold the workpiece at the cutting speed from t = 0)."""
+        return {"external_work": self.external_work + self.initial_kinetic,
+                "kinetic": self.kinetic,
+                "elastic": self.elastic, "plastic": self.plastic, "friction": self.friction,
+                "viscous": self.viscous, "other": self.penalty + self.mass_lost}
+
+
+@dataclass
+class Distortion:
+    """An inverted cell: where and when, with its corner Jacobian."""
+
+    step: int
+    time: float
+    cell: int
+    corner: int
+    centroid: list
+    jacobian: list
+    det: float
+
+    def as_dict(self) -> dict:
+        return {"step": self.step, "time": self.time, "cell": self.cell, "corner": self.corner,
+                "centroid": self.centroid, "jacobian": self.jacobian, "det_J": self.det}
+
+
+@dataclass
+class Contact:
+    """Contact set-up: ``kind`` 'rigid' (``geometry`` the packed tool) or 'deformable'
+    (``loop`` the tool's boundary node loop), slave nodes drawn from the cells ``slave_cells``."""
+
+    kind: str
+    slave_cells: np.ndarray
+    geometry: np.ndarray | None = None
+    loop: np.ndarray | None = None
+    gmax: float = 0.0
+    stiffness: float = 0.0
+    candidates: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    master_nodes: np.ndarray | None = None  # deformable: tool nodes checked against the
+    segments: np.ndarray | None = None      # live boundary facets of the slave cells (2nd pass)
+
+
+class ExplicitModel:
+    """The explicit dynamics of one dolfinx quad mesh (state in geometry-node numbering).
+
+    State arrays (``nn`` local geometry nodes, ``nc`` local cells, ``nq`` = 4 points):
+    ``x`` (nn, 3) view of ``mesh.geometry.x`` [m]; ``v`` (nn, 2) velocity at the half step
+    [m/s]; ``a`` (nn, 2) [m/s²]; ``sig`` (nc, nq, 4) [Pa]; ``eqps``, ``T`` (nc, nq); ``failed``
+    (nc, nq) bool; ``alive`` (nc,) bool; ``mass`` (nn,) lumped mass [kg/m].
+    """
+
+    def __init__(self, msh, cell_material, materials, options: Options | None = None):
+        self.mesh = msh
+        self.opt = options or Options()
+        self.comm = msh.comm
+        tdim = msh.topology.dim
+        if msh.topology.cell_type != dolfinx.mesh.CellType.quadrilateral:
+            raise ValueError("the FE model needs a quadrilateral mesh")
+        self.nc = msh.topology.index_map(tdim).size_local + msh.topology.index_map(tdim).num_ghosts
+        self.nc_owned = msh.topology.index_map(tdim).size_local
+        self.cells = np.asarray(msh.geometry.dofmaps[0], dtype=np.int64)  # (nc, 4) geometry nodes
+        self.x = msh.geometry.x
+        self.nn = self.x.shape[0]
+        self.mat_id = np.ascontiguousarray(cell_material, dtype=np.int64)
+        self.mats = np.ascontiguousarray(np.vstack(materials), dtype=float)
+
+        # -- spaces, the force form and the velocity-gradient expression (compiled once) ----
+        self.V = fem.functionspace(msh, ("Lagrange", 1, (2,)))
+        qe = basix.ufl.quadrature_element(msh.basix_cell(), value_shape=(2, 2),
+                                          degree=QUADRATURE_DEGREE)
+        self.Q = fem.functionspace(msh, qe)
+        pts, wts = basix.make_quadrature(basix.CellType.quadrilateral, QUADRATURE_DEGREE)
+        self.wq = np.asarray(wts, dtype=float)
+        self.nq = len(wts)
+        self.sig_q = fem.Function(self.Q, name="stress")
+        self.v_fun = fem.Function(self.V, name="velocity")
+        w = ufl.TestFunction(self.V)
+        dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": QUADRATURE_DEGREE})
+        self.f_form = fem.form(ufl.inner(self.sig_q, ufl.grad(w)) * dx)
+        gv = ufl.grad(self.v_fun)
+        self.L_expr = fem.Expression(
+            ufl.as_vector([gv[0, 0], gv[0, 1], gv[1, 0], gv[1, 1],
+                           ufl.JacobianDeterminant(msh)]), pts)
+        self.cell_ids = np.arange(self.nc, dtype=np.int32)
+        self.L = np.zeros((self.nc, self.nq, 5))
+        from dolfinx import cpp as _cpp
+
+        self._tabulate = _cpp.fem.tabulate_expression
+
+        # -- numbering maps: V dofs (blocked, bs 2) ↔ geometry nodes ---------------------------
+        vdm = np.asarray(self.V.dofmap.list)
+        self.n_vnodes = (self.V.dofmap.index_map.size_local + self.V.dofmap.index_map.num_ghosts)
+        self.n_vnodes_owned = self.V.dofmap.index_map.size_local
+        dof_to_geo = np.full(self.n_vnodes, -1, dtype=np.int64)
+        dof_to_geo[vdm.ravel()] = self.cells.ravel()
+        self.dof_to_geo = dof_to_geo
+        geo_to_dof = np.full(self.nn, -1, dtype=np.int64)
+        geo_to_dof[dof_to_geo] = np.arange(self.n_vnodes)
+        self.geo_to_dof = geo_to_dof
+        self._setup_expression_packing()
+        self.owned_geo = np.zeros(self.nn, dtype=bool)
+        self.owned_geo[dof_to_geo[: self.n_vnodes_owned]] = True
+
+        # -- the quadrature stress is the packed coefficient of the form -----------------------
+        self.constants = fem.pack_constants(self.f_form)
+        packed = fem.pack_coefficients(self.f_form)
+        (self._coeff_key,) = packed.keys()
+        qdm = np.asarray(self.Q.dofmap.list)
+        self._direct = bool(np.array_equal(qdm, np.arange(qdm.size).reshape(qdm.shape)))
+        if self._direct:
+            self.sig_force = self.sig_q.x.array.reshape(self.nc, self.nq * 4)
+        else:  # general numbering: keep our own array and copy into the function each step
+            self.sig_force = np.zeros((self.nc, self.nq * 4))
+        self.coeffs = {self._coeff_key: self.sig_force if self._direct else packed[self._coeff_key]}
+        self.f_vec = la.vector(self.V.dofmap.index_map, self.V.dofmap.index_map_bs)
+
+        # -- state ------------------------------------------------------------------------------
+        self.v = np.zeros((self.nn, 2))
+        self.a = np.zeros((self.nn, 2))
+        self.f_int = np.zeros((self.nn, 2))
+        self.f_c = np.zeros((self.nn, 2))
+        self.ft = np.zeros((self.nn, 2))
+        self.sig = np.zeros((self.nc, self.nq, 4))
+        self.eqps = np.zeros((self.nc, self.nq))
+        self.T = np.zeros((self.nc, self.nq))
+        self.failed = np.zeros((self.nc, self.nq), dtype=bool)
+        self.alive = np.ones(self.nc, dtype=bool)
+        self.dead_now = np.zeros(self.nc, dtype=bool)
+        self.ell = np.zeros(self.nc)
+        self.area = np.zeros(self.nc)
+        self.time = 0.0
+        self.step_count = 0
+        self.dt_prev = 0.0
+        self.energy = Energies()
+        self._acc = np.zeros(6)
+        self._bad = np.zeros(10)
+        self._ke = np.zeros(1)
+        self.distortion: Distortion | None = None
+
+        # orientation at t = 0 (the distortion check compares against it)
+        self.sign0 = np.ones(self.nc)
+        bad = K.inspect_cells(self.x, self.cells, self.alive, self.sign0, self.mat_id, self.mats,
+                              self.ell, self.area, self._bad)
+        if bad >= 0:  # cells with the other orientation: flip their reference sign
+            self.sign0 = self._orientation()
+        # lumped mass, per cell corner and per node
+        self.cell_mass = np.zeros((self.nc, 4))
+        K.cell_mass_matrix(self.x, self.cells, self.mats[self.mat_id, K.M_RHO], self.cell_mass)
+        self.mass = np.zeros(self.nn)
+        K.scatter_mass(self.cells, self.cell_mass, self.alive, self.mass)
+        self.initial_mass = self.total_mass()
+
+        # boundary conditions: prescribed velocity components
+        self.free = np.ones((self.nn, 2), dtype=np.int8)
+        self.v_bc = np.zeros((self.nn, 2))
+        self.driven: list[np.ndarray] = []   # node sets whose reactions do external work
+        self.load_sets: dict[str, np.ndarray] = {}
+        self.reaction = np.zeros((self.nn, 2))
+        self._power = 0.0
+        self._driven_owned = None
+        self._pending = (0.0, 0.0, 0.0)  # external work, friction, penalty energy at t_{n+1}
+        self.energy_time = 0.0
+        self.contact: Contact | None = None
+        self._dt_contact = np.inf
+        self.loads_pts = np.zeros((0, 2))
+        self.loads_f = np.zeros((0, 2))
+
+    # -- set-up helpers ----------------------------------------------------------------------
+    def _orientation(self) -> np.ndarray:
+        x, c = self.x, self.cells
+        e1 = x[c[:, 1], :2] - x[c[:, 0], :2]
+        e2 = x[c[:, 2], :2] - x[c[:, 0], :2]
+        return np.sign(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+    def nodes_of_facets(self, facets) -> np.ndarray:
+        """Geometry nodes on the given facets (local indices)."""
+        if len(facets) == 0:
+            return np.zeros(0, dtype=np.int64)
+        self.mesh.topology.create_connectivity(1, 2)
+        g = dolfinx.mesh.entities_to_geometry(self.mesh, 1, np.asarray(facets, dtype=np.int32))
+        return np.unique(np.asarray(g, dtype=np.int64))
+
+    def nodes_where(self, predicate) -> np.ndarray:
+        """Geometry nodes whose coordinates satisfy ``predicate(x, y)`` (vectorised)."""
+        return np.flatnonzero(predicate(self.x[:, 0], self.x[:, 1]))
+
+    def prescribe(self, nodes, components, values) -> None:
+        """Fix the velocity ``components`` (0 x, 1 y) of ``nodes`` to ``values`` [m/s]."""
+        for comp, val in zip(components, values, strict=True):
+            self.free[nodes, comp] = 0
+            self.v_bc[nodes, comp] = val
+            self.v[nodes, comp] = val
+
+    def total_mass(self) -> float:
+        return float(self.comm.allreduce(self.mass[self.owned_geo].sum(), op=MPI.SUM))
+
+    def nodes_of_cells(self, cells) -> np.ndarray:
+        return np.unique(self.cells[np.asarray(cells, dtype=np.int64)].ravel())
+
+    def set_contact(self, contact: Contact) -> None:
+        self.contact = contact
+        self.refresh_contact()
+
+    def boundary_segments(self, cells) -> np.ndarray:
+        """Boundary facets of the cell set ``cells`` as node pairs oriented counter-clockwise
+        around their cell (outward normal ``(e_y, −e_x)``)."""
+        c = self.cells[cells]
+        edges = np.concatenate([c[:, [0, 1]], c[:, [1, 3]], c[:, [3, 2]], c[:, [2, 0]]])
+        flip = np.tile(self.sign0[cells] < 0, 4)
+        edges[flip] = edges[flip][:, ::-1]
+        key = np.sort(edges, axis=1)
+        _, inv, cnt = np.unique(key[:, 0] * self.nn + key[:, 1], return_inverse=True,
+                                return_counts=True)
+        return np.ascontiguousarray(edges[cnt[inv] == 1])
+
+    def refresh_contact(self) -> None:
+        """Slave candidates: nodes of live slave cells (follows element deletion; orphans
+        drop out)."""
+        c = self.contact
+        if c is None:
+            return
+        live = c.slave_cells[self.alive[c.slave_cells]]
+        c.candidates = self.nodes_of_cells(live)
+        # a contact spring k on the lightest live candidate node: Δt_c = 2√(m/k); the element
+        # and contact limits combine as 1/Δt² = 1/Δt_e² + 1/Δt_c² (masses change only here)
+        m = self.mass[c.candidates]
+        m = m[m > 0.0]
+        if len(m) and c.stiffness > 0.0:
+            self._dt_contact = self.opt.cfl * 2.0 * math.sqrt(float(m.min()) / c.stiffness)
+        else:
+            self._dt_contact = np.inf
+        if c.kind == "deformable":
+            c.segments = self.boundary_segments(live)
+        self.loads_pts = np.zeros((len(c.candidates), 2))
+        self.loads_f = np.zeros((len(c.candidates), 2))
+
+    # -- the pieces of a step ------------------------------------------------------------------
+    def _setup_expression_packing(self) -> None:
+        """The expression's only coefficient is the P1 velocity, whose cell dofs follow the
+        cell's geometry nodes: its packed array is ``v[cells]``, filled straight from the
+        geometry-numbered velocity. Checked once against dolfinx's own packing."""
+        from dolfinx import cpp as _cpp
+
+        self._expr_cpp = self.L_expr._cpp_object
+        self._expr_consts = _cpp.fem.pack_constants(self._expr_cpp)
+        self._v_packed = np.zeros((self.nc, 4, 2))
+        probe = np.random.default_rng(0).standard_normal((self.nn, 2))
+        self.v_fun.x.array.reshape(-1, 2)[:] = probe[self.dof_to_geo]
+        ref = _cpp.fem.pack_coefficients(self._expr_cpp, self.mesh._cpp_object, self.cell_ids)
+        self._fast_expr = bool(np.array_equal(ref.reshape(self.nc, 4, 2), probe[self.cells]))
+        self.v_fun.x.array[:] = 0.0
+
+    def eval_velocity_gradient(self) -> None:
+        """L and det J at the quadrature points on the current geometry (the fem.Expression,
+        tabulated by dolfinx with the velocity packed here)."""
+        if self._fast_expr:
+            K.gather_nodal(self.v, self.cells, self._v_packed)
+            self._tabulate(self.L, self._expr_cpp, self._expr_consts,
+                           self._v_packed.reshape(self.nc, 8), self.mesh._cpp_object,
+                           self.cell_ids)
+        else:
+            arr = self.v_fun.x.array.reshape(-1, 2)
+            arr[:] = self.v[self.dof_to_geo]
+            self.L_expr.eval(self.mesh, self.cell_ids, self.L)
+
+    def update_stress(self, dt: float) -> None:
+        o = self.opt
+        b1, b2 = o.viscosity if o.viscosity else (0.0, 0.0)
+        crit, lim = 0, 0.0
+        if o.deletion is not None:
+            crit = 1 if o.deletion[0] == "eqps" else 2
+            lim = o.deletion[1]
+        K.update_stress(self.L, self.wq, dt, self.mat_id, self.mats, self.alive, self.ell,
+                        self.sig, self.eqps, self.T, self.failed, self.sig_force, o.bbar,
+                        o.plastic, o.tearing or crit == 2, o.failure, b1, b2, crit, lim,
+                        self._acc, self.dead_now)
+        if not self._direct:
+            self.sig_q.x.array[:] = self.sig_force.reshape(-1)[self._q_perm()]
+
+    def _q_perm(self):  # pragma: no cover - only for non-identity quadrature numbering
+        qdm = np.asarray(self.Q.dofmap.list)
+        perm = np.empty(qdm.size * 4, dtype=np.int64)
+        for c in range(qdm.shape[0]):
+            for q in range(qdm.shape[1]):
+                perm[4 * qdm[c, q]: 4 * qdm[c, q] + 4] = np.arange(4) + 4 * (c * self.nq + q)
+        return perm
+
+    def internal_force(self) -> np.ndarray:
+        """Assemble ``f_int`` (the one compiled form) into geometry numbering."""
+        b = self.f_vec.array
+        b[:] = 0.0
+        if self._direct:
+            fem.assemble_vector(b, self.f_form, self.constants, self.coeffs)
+        else:
+            fem.assemble_vector(b, self.f_form)
+        self.f_vec.scatter_reverse(la.InsertMode.add)  # ghost contributions to their owners
+        self.f_vec.scatter_forward()  # owners' totals back to the ghosts (no-op in serial)
+        K.to_geometry(b.reshape(-1, 2), self.dof_to_geo, self.f_int)
+        return self.f_int
+
+    def contact_forces(self, dt: float) -> tuple[float, float]:
+        self.f_c[:] = 0.0
+        c = self.contact
+        if c is None or len(c.candidates) == 0:
+            return 0.0, 0.0
+        if c.kind == "rigid":
+            from cutting.tool import signed_distance
+
+            return K.contact_rigid(self.x, self.v, c.candidates, c.geometry, c.stiffness,
+                                   self.opt.friction, dt, self.ft, self.f_c, self.loads_pts,
+                                   self.loads_f, signed_distance)
+        w1, e1 = K.contact_deformable(self.x, self.v, c.candidates, c.loop, c.stiffness,
+                                      self.opt.friction, dt, self.ft, self.f_c, c.gmax)
+        box = np.array([self.x[c.loop, 0].min() - c.gmax, self.x[c.loop, 0].max() + c.gmax,
+                        self.x[c.loop, 1].min() - c.gmax, self.x[c.loop, 1].max() + c.gmax])
+        w2, e2 = K.contact_segments(self.x, self.v, c.master_nodes, c.segments, c.stiffness,
+                                    self.opt.friction, dt, self.ft, self.f_c, c.gmax, box)
+        return w1 + w2, e1 + e2
+
+    def inspect(self) -> int:
+        return K.inspect_cells(self.x, self.cells, self.alive, self.sign0, self.mat_id, self.mats,
+                               self.ell, self.area, self._bad)
+
+    def stable_dt(self) -> float:
+        """CFL step ``cfl · min ℓ/c (√(1+ξ²) − ξ)`` over the live cells on the current geometry
+        (computed by the last stress update, see :func:`fem.kernels.update_stress`), combined
+        with the contact-spring limit."""
+        dt = self.opt.cfl * float(self._acc[5])
+        dt = float(self.comm.allreduce(dt, op=MPI.MIN)) if self.comm.size > 1 else dt
+        if self._dt_contact < np.inf:
+            dt = 1.0 / math.sqrt(1.0 / dt ** 2 + 1.0 / self._dt_contact ** 2)
+        return dt
+
+    def initialise(self) -> None:
+        """Forces and accelerations at t = 0 (call once after the set-up)."""
+        self.inspect()
+        own = self.owned_geo
+        ke0 = 0.5 * float(np.sum(self.mass[own] * np.sum(self.v[own] ** 2, axis=1)))
+        self.energy.initial_kinetic = float(self.comm.allreduce(ke0, op=MPI.SUM))
+        self.energy.kinetic = self.energy.initial_kinetic
+        self.eval_velocity_gradient()
+        self.update_stress(0.0)
+        self.internal_force()
+        self.contact_forces(0.0)
+        self._reactions()
+        self._power = self._external_power()
+
+    def _reactions(self):
+        """Reactions at the prescribed components: ``R = f_int − f_c`` (their acceleration is
+        zero: the prescribed velocities are constant over a step)."""
+        K.reactions(self.free, self.f_int, self.f_c, self.reaction)
+
+    def _external_power(self) -> float:
+        """Power of the reactions at the driven node sets (owned nodes), ``Σ R·v``."""
+        if self._driven_owned is None or self._driven_owned[0] is not self.driven:
+            own = [n[self.owned_geo[n]] for n in self.driven]
+            self._driven_owned = (self.driven, own)
+        p = 0.0
+        for nodes in self._driven_owned[1]:
+            p += K.power(nodes, self.reaction, self.v)
+        return p
+
+    def step(self, dt: float | None = None) -> bool:
+        """One central-difference step; returns False when a cell has inverted (then
+        :attr:`distortion` holds the record and the state is that of the inverted geometry,
+        forces and stress of the previous step: all finite)."""
+        if dt is None:
+            dt = self.stable_dt()
+        dt_mid = 0.5 * (self.dt_prev + dt) if self.step_count > 0 else 0.5 * dt
+        fixed = self.free == 0
+        self.v[fixed] = self.v_bc[fixed]
+        # v^{n+½}, then the geometry to the mid-step configuration x^{n+½}, where the velocity
+        # gradient is evaluated (incremental objectivity of the Hughes–Winget update: a rigid
+        # increment gives a skew L there), then on to x^{n+1}
+        K.advance(self.v, self.a, self.f_int, self.f_c, self.mass, self.free, dt_mid,
+                  0.5 * dt, self.x, self._ke)
+        self.eval_velocity_gradient()
+        K.drift(self.x, self.v, 0.5 * dt)
+        # the energies are reported at t_n, the time at which the product-form kinetic
+        # energy and the stress of the previous step both belong
+        e = self.energy
+        e.kinetic = float(self.comm.allreduce(self._ke[0], op=MPI.SUM))
+        e.plastic, e.viscous, e.elastic = self._acc[0], self._acc[1], self._acc[2]
+        e.internal_work = self._acc[4]
+        e.external_work, e.friction, e.penalty = self._pending
+        self.energy_time = self.time
+        self.time += dt
+        self.step_count += 1
+        self.dt_prev = dt
+        bad = self.inspect()
+        if bad >= 0:
+            b = self._bad
+            self.distortion = Distortion(
+                step=self.step_count, time=self.time, cell=int(b[0]), corner=int(b[1]),
+                centroid=[float(b[7]), float(b[8])],
+                jacobian=[[float(b[2]), float(b[3])], [float(b[4]), float(b[5])]],
+                det=float(b[6]))
+            return False
+        self.update_stress(dt)
+        if self.dead_now.any():
+            self._remove_dead()
+        self.internal_force()
+        w_fr, e_pen = self.contact_forces(dt)
+        self._reactions()
+        p = self._external_power()
+        w_ext, fr, _ = self._pending
+        self._pending = (w_ext + 0.5 * (self._power + p) * dt, fr + w_fr, e_pen)
+        self._power = p
+        return True
+
+    def _remove_dead(self) -> None:
+        """Cells that died this step: their corner masses leave the nodes (the kinetic energy
+        they carry and their elastic energy go to 'mass lost'); contact candidates follow."""
+        dead = np.flatnonzero(self.dead_now)
+        old = self.mass.copy()
+        K.scatter_mass(self.cells, self.cell_mass, self.alive, self.mass)
+        dm = old - self.mass
+        v2 = np.sum(self.v ** 2, axis=1)
+        self.energy.mass_lost += 0.5 * float(np.sum((dm * v2)[self.owned_geo]))
+        self.energy.mass_lost += self._acc[3]
+        self._acc[3] = 0.0
+        self.refresh_contact()
+        self.last_dead = dead
+
+    def degenerate_record(self) -> Distortion:
+        """A :class:`Distortion` record for the live cell that limits the time step (the run
+        stops with it when the step collapses: a cell crushed flat without turning over)."""
+        c = int(np.flatnonzero(self.alive)[np.argmin((self.ell / self.mats[self.mat_id, K.M_C])
+                                                     [self.alive])])
+        x = self.x[self.cells[c], :2]
+        dets, jacs = [], []
+        for a, b, cc, d in ((0, 1, 0, 2), (0, 1, 1, 3), (2, 3, 0, 2), (2, 3, 1, 3)):
+            J = np.column_stack([x[b] - x[a], x[d] - x[cc]])
+            jacs.append(J)
+            dets.append(self.sign0[c] * np.linalg.det(J))
+        k = int(np.argmin(dets))
+        return Distortion(step=self.step_count, time=self.time, cell=c, corner=k,
+                          centroid=x.mean(axis=0).tolist(), jacobian=jacs[k].tolist(),
+                          det=float(dets[k]))
+
+    # -- summaries ----------------------------------------------------------------------------
+    def dead_cells(self) -> int:
+        return int(self.comm.allreduce(int((~self.alive[: self.nc_owned]).sum()), op=MPI.SUM))
+
+    def orphan_nodes(self) -> int:
+        """Nodes that belonged to some cell but to no live cell now."""
+        return int(self.comm.allreduce(int(((self.mass <= 0.0) & self.owned_geo).sum()),
+                                       op=MPI.SUM))
+
+    def cell_means(self):
+        """(ε̄p, T, σ) means per cell for output."""
+        return self.eqps.mean(axis=1), self.T.mean(axis=1), self.sig.mean(axis=1)
+
+    def triangles(self) -> np.ndarray:
+        """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""
+        c = self.cells
+        return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])
