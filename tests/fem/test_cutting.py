@@ -103,7 +103,9 @@ def _check_run(out, summary):
         assert np.all(np.isfinite(v)), k
     assert np.max(np.abs(h["balance_error"])) < 0.05
     assert abs(summary["energy"]["balance_error"]) < 0.05
-    assert np.all(h["Fc"][len(h["Fc"]) // 2:] > 0)  # the tool is pushed along the cut
+    # the tool is pushed along the cut: on average over the second half (single samples can
+    # swing below zero as deleted cells release the elastic tool)
+    assert np.mean(h["Fc"][len(h["Fc"]) // 2:]) > 0
     import meshio
 
     frames = sorted((out / "frames").glob("*.vtu"))
@@ -153,7 +155,8 @@ def test_resume_matches_a_straight_run(tmp_path):
 
 def test_effects_select_what_is_assembled():
     """The scene's effects drive the model: the baseline asks for bulk viscosity, friction,
-    tearing deletion at the material's T_crit (no ``critical`` given) and an elastic tool;
+    element death at ε̄p = 0.5 and an elastic tool; tearing deletion without ``critical`` uses
+    the material's T_crit;
     ``mass_scaling`` (factor 16) multiplies every density by 16, which lengthens the stable
     step by exactly √16 = 4 (element and contact limits alike)."""
     from fem import run as frun
@@ -161,7 +164,9 @@ def test_effects_select_what_is_assembled():
     scene = _scene("baseline")
     opt, _ = frun.options_for(scene)
     assert opt.viscosity == (0.06, 1.2) and opt.friction == 0.5
-    assert opt.deletion == ("tearing", -1.0) and opt.tearing and not opt.failure
+    assert opt.deletion == ("eqps", 0.5) and opt.failure and opt.tearing
+    tear = _scene("baseline", extra=['fem.effects.element_deletion={criterion="tearing"}'])
+    assert frun.options_for(tear)[0].deletion == ("tearing", -1.0)
     high = _scene("fig2-death-high")
     assert frun.options_for(high)[0].deletion == ("eqps", 1.5)
     plain = _scene("baseline", extra=["effects.friction=false", "fem.effects.artificial_viscosity=false"])

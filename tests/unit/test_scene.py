@@ -91,7 +91,7 @@ def test_effects_per_method():
     assert sph["artificial_viscosity"] == {"alpha": 1.0, "beta": 2.0}
     assert fem["artificial_viscosity"] == {"linear": 0.06, "quadratic": 1.2}
     assert "conservative_smoothing" in sph and "conservative_smoothing" not in fem
-    assert fem["element_deletion"]["criterion"] == "tearing"
+    assert fem["element_deletion"] == {"criterion": "eqps", "critical": 0.5}
     elastic_only = sc.load("baseline", ["effects.plasticity=false", "effects.failure=false",
                                         "fem.effects.element_deletion=false"])
     assert "plasticity" not in elastic_only.effects_for("sph")
