@@ -250,6 +250,8 @@ class RunFolder:
         ``points`` (n, 2) [m]; ``cells`` (m, 3) triangle connectivity for FE, or ``None`` for
         particles (written as VTK vertices). Data arrays: scalars (n,), vectors (n, 2) (padded
         to 3D) or tensors (n, 4) as (σxx, σyy, σzz, σxy) (written as 3×3 symmetric).
+        Names both engines use: ``eqps``, ``T``, ``stress``, ``velocity``, ``body`` (0 workpiece,
+        1 tool), SPH ``failed``, FE ``alive``.
         """
         import meshio
 

@@ -194,7 +194,7 @@ def write_frame(folder, model, info):
     pdata = {"velocity": model.v}
     if x0 is not None:
         pdata["displacement"] = model.x[:, :2] - x0
-    body = info["body"].astype(float)
+    body = (info["body"] == fmesh.TOOL).astype(float)  # frames: 0 workpiece, 1 tool (as SPH)
     folder.frame(model.time, model.x[:, :2], cells=tri, point_data=pdata,
                  cell_data={"eqps": np.concatenate([eq, eq]), "T": np.concatenate([T, T]),
                             "stress": np.vstack([s, s]), "alive": np.concatenate([alive, alive]),

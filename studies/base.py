@@ -19,6 +19,18 @@ from cutting import results
 from studies.runner import Case, code_version, run_cases
 
 LEVELS = ("quick", "full")
+
+#: Scene overrides applied to every case of a level. Quick: mass scaling ×25 (time step ×5;
+#: ρV²/σ_y = 0.023, still quasi-static) so the whole quick report fits in minutes on 2 cores.
+LEVEL_OVERRIDES = {"quick": ("effects.mass_scaling={factor = 25}",), "full": ()}
+
+
+def level_scene(ref: str, level: str, resolution: int, extra=()):
+    """Scene ``ref`` at ``resolution`` with the level's overrides and ``extra`` ones."""
+    from cutting import scene as sc
+
+    return sc.load(ref, [*LEVEL_OVERRIDES[level], *extra,
+                         f"resolution.cells_across_t0={int(resolution)}"])
 CACHE = Path("runs") / "cache"
 REPORTS = Path("reports")
 

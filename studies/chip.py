@@ -55,3 +55,64 @@ def stagnation_area(points, velocity, speed: float, spacing: float, *, radius: f
     v = np.linalg.norm(np.asarray(velocity, float)[:, :2], axis=1)
     sel = (np.hypot(p[:, 0], p[:, 1]) < radius) & (v < frac * speed)
     return float(sel.sum() * spacing**2)
+
+
+def nearest_counts(points, radius: float, chunk: int = 2048) -> np.ndarray:
+    """Number of other points within ``radius`` of each point (chunked brute force)."""
+    p = np.asarray(points, float)
+    out = np.zeros(len(p), dtype=np.int64)
+    r2 = radius * radius
+    for i in range(0, len(p), chunk):
+        d2 = np.sum((p[i:i + chunk, None, :] - p[None, :, :]) ** 2, axis=-1)
+        out[i:i + chunk] = (d2 <= r2).sum(axis=1) - 1
+    return out
+
+
+def cleavage_lines(points, spacing: float, region, *, min_length: float = 4.0):
+    """Spurious separations (cleavage lines) inside a block of substrate particles.
+
+    ``region`` = (x0, x1, y0, y1) [m], away from free surfaces. A particle on a crack face
+    has at most 3 neighbours within 1.25 × spacing (4 on the intact square lattice); crack-face
+    particles within 1.5 × spacing of each other form one line; a line counts when it spans at
+    least ``min_length`` spacings. Returns (count, list of (x_centre, y_centre, length)).
+    """
+    p = np.asarray(points, float)
+    x0, x1, y0, y1 = region
+    inside = (p[:, 0] > x0) & (p[:, 0] < x1) & (p[:, 1] > y0) & (p[:, 1] < y1)
+    q = p[inside]
+    if len(q) < 10:
+        return 0, []
+    # neighbours counted among all points, so the region's edges are not crack faces
+    n = np.zeros(len(q), dtype=np.int64)
+    r2 = (1.25 * spacing) ** 2
+    for i in range(0, len(q), 1024):
+        d2 = np.sum((q[i:i + 1024, None, :] - p[None, :, :]) ** 2, axis=-1)
+        n[i:i + 1024] = (d2 <= r2).sum(axis=1) - 1
+    face = q[n <= 3]
+    if len(face) == 0:
+        return 0, []
+    # connected components of face particles (union–find over pairs within 1.5 spacing)
+    parent = np.arange(len(face))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    d2 = np.sum((face[:, None, :] - face[None, :, :]) ** 2, axis=-1)
+    ii, jj = np.nonzero(np.triu(d2 <= (1.5 * spacing) ** 2, 1))
+    for i, j in zip(ii, jj, strict=True):
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[ri] = rj
+    roots = np.array([find(i) for i in range(len(face))])
+    lines = []
+    for r in np.unique(roots):
+        pts = face[roots == r]
+        ext = pts.max(axis=0) - pts.min(axis=0)
+        length = float(np.hypot(*ext))
+        if length >= min_length * spacing:
+            c = pts.mean(axis=0)
+            lines.append((float(c[0]), float(c[1]), length))
+    return len(lines), lines

@@ -11,7 +11,7 @@ from __future__ import annotations
 from cutting import effects as fx
 from cutting import scene as sc
 from studies import plots
-from studies.base import Study
+from studies.base import Study, level_scene
 from studies.runner import Case
 
 RESOLUTION = {"quick": 6, "full": 16}
@@ -45,7 +45,7 @@ class EffectCost(Study):
     def cases(self, level):
         out = []
         for m in self.methods:
-            base = sc.load(self.scene).with_resolution(RESOLUTION[level])
+            base = level_scene(self.scene, level, RESOLUTION[level])
             out.append(Case(base, m, "all on"))
             for name in base.effects_for(m):
                 out.append(Case(without(base, m, name), m, f"no {name}"))

@@ -13,10 +13,9 @@ import math
 
 import numpy as np
 
-from cutting import scene as sc
 from cutting.units import LBF_PER_IN
 from studies import plots
-from studies.base import Study
+from studies.base import Study, level_scene
 from studies.convergence import richardson
 from studies.runner import Case
 
@@ -29,7 +28,7 @@ def ladder_cases(scene_name: str, level: str, methods=("sph", "fem")) -> list[Ca
     out = []
     for m in methods:
         for n in LADDERS[level][m]:
-            out.append(Case(sc.load(scene_name).with_resolution(n), m, f"{m} N={n}"))
+            out.append(Case(level_scene(scene_name, level, n), m, f"{m} N={n}"))
     return out
 
 

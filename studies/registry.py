@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from studies.accuracy_cost import AccuracyCost
 from studies.effect_cost import EffectCost
+from studies.fig2 import Fig2
 from studies.fig7 import Fig7
+from studies.sph_figs import Fig3, Fig4, Fig5, Fig6
 from studies.theory_study import TheoryStudy
 
 
 def studies() -> dict:
-    core = [Fig7(), AccuracyCost(), EffectCost()]
+    core = [Fig2(), Fig3(), Fig4(), Fig5(), Fig6(), Fig7(), AccuracyCost(), EffectCost()]
     out = {s.name: s for s in core}
     out["theory"] = TheoryStudy(core)
     return out

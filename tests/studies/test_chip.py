@@ -35,3 +35,21 @@ def test_stagnation_area():
     v = np.zeros_like(pts)
     assert stagnation_area(pts, v, 1.0, 0.1, radius=1.0) == pytest.approx(1.0)
     assert stagnation_area(pts, v + 1.0, 1.0, 0.1, radius=1.0) == 0.0
+
+
+def test_cleavage_line_detection():
+    """A square lattice (spacing 1) with one row pair pulled apart by 0.8 over x ∈ [10, 30]
+    has one cleavage line of length 20–22 (the particles just beyond each crack tip lose a
+    neighbour too: one spacing at each end); the intact lattice has none."""
+    from studies.chip import cleavage_lines
+
+    x, y = np.meshgrid(np.arange(0, 40.0), np.arange(0, 20.0))
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    region = (2, 38, 2, 18)
+    assert cleavage_lines(pts, 1.0, region)[0] == 0
+    crack = pts.copy()
+    sel = (crack[:, 1] >= 10) & (crack[:, 0] >= 10) & (crack[:, 0] <= 30)
+    crack[sel, 1] += 0.8
+    n, lines = cleavage_lines(crack, 1.0, region)
+    assert n == 1
+    assert 20 <= lines[0][2] <= 22.5
