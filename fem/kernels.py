@@ -340,6 +340,47 @@ def contact_rigid(x, v, cand, g, k, mu, dt, ft, f, loads_pts, loads_f, sdf):
 
 
 @njit(cache=True)
+def _node_segment_force(a, p0, p1, bxi, dist, x, v, k, mu, dt, ft, f):
+    """Penalty and Coulomb friction between node ``a`` and the segment ``p0``–``p1`` whose
+    nearest point to it is at parameter ``bxi`` and distance ``dist`` (the node is behind the
+    segment: penetrating). The normal is the gradient of the distance, so the penalty force
+    derives from ½ k g² (conservative); friction is an elastic predictor ``f_t − k v_t Δt``
+    returned to the Coulomb cone |f_t| ≤ μ f_n (``ft`` carries it between steps). Adds the
+    forces to ``f`` (the node and, with opposite sign, the segment's ends) and returns
+    (frictional work, penalty energy) of the step."""
+    if dist <= 0.0:
+        ft[a, 0] = 0.0
+        ft[a, 1] = 0.0
+        return 0.0, 0.0
+    px = x[a, 0]
+    py = x[a, 1]
+    nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist
+    ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
+    gap = -dist
+    fn = -k * gap
+    tx = -ny
+    ty = nx
+    vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
+    vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
+    vt = (v[a, 0] - vmx) * tx + (v[a, 1] - vmy) * ty
+    f_t = ft[a, 0] * tx + ft[a, 1] * ty - k * vt * dt
+    lim = mu * fn
+    if abs(f_t) > lim:
+        f_t = lim if f_t > 0.0 else -lim
+    ft[a, 0] = f_t * tx
+    ft[a, 1] = f_t * ty
+    fx = fn * nx + f_t * tx
+    fy = fn * ny + f_t * ty
+    f[a, 0] += fx
+    f[a, 1] += fy
+    f[p0, 0] -= (1.0 - bxi) * fx
+    f[p0, 1] -= (1.0 - bxi) * fy
+    f[p1, 0] -= bxi * fx
+    f[p1, 1] -= bxi * fy
+    return -f_t * vt * dt, 0.5 * k * gap * gap
+
+
+@njit(cache=True)
 def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
     """Node-to-segment penalty contact of the nodes ``cand`` against a deformable body whose
     boundary is the closed counter-clockwise node loop ``loop`` (the elastic tool).
@@ -401,38 +442,9 @@ def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
             continue
         p0 = loop[bj]
         p1 = loop[(bj + 1) % nl]
-        dist = math.sqrt(best)
-        if dist <= 0.0:
-            ft[a, 0] = 0.0
-            ft[a, 1] = 0.0
-            continue
-        # normal: from the node to its nearest boundary point (outward of the tool), the
-        # gradient of the distance, so the penalty force derives from ½ k g² (conservative)
-        nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist
-        ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
-        gap = -dist
-        fn = -k * gap
-        e_pen += 0.5 * k * gap * gap
-        tx = -ny
-        ty = nx
-        vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
-        vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
-        vt = (v[a, 0] - vmx) * tx + (v[a, 1] - vmy) * ty
-        f_t = ft[a, 0] * tx + ft[a, 1] * ty - k * vt * dt
-        lim = mu * fn
-        if abs(f_t) > lim:
-            f_t = lim if f_t > 0.0 else -lim
-        w_fr += -f_t * vt * dt
-        ft[a, 0] = f_t * tx
-        ft[a, 1] = f_t * ty
-        fx = fn * nx + f_t * tx
-        fy = fn * ny + f_t * ty
-        f[a, 0] += fx
-        f[a, 1] += fy
-        f[p0, 0] -= (1.0 - bxi) * fx
-        f[p0, 1] -= (1.0 - bxi) * fy
-        f[p1, 0] -= bxi * fx
-        f[p1, 1] -= bxi * fy
+        dw, de = _node_segment_force(a, p0, p1, bxi, math.sqrt(best), x, v, k, mu, dt, ft, f)
+        w_fr += dw
+        e_pen += de
     return w_fr, e_pen
 
 
@@ -513,36 +525,9 @@ def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
             continue
         p0 = seg[bj, 0]
         p1 = seg[bj, 1]
-        dist = math.sqrt(best)
-        if dist <= 0.0:
-            ft[a, 0] = 0.0
-            ft[a, 1] = 0.0
-            continue
-        nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist  # gradient of the distance
-        ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
-        gap = -dist
-        fn = -k * gap
-        e_pen += 0.5 * k * gap * gap
-        tx = -ny
-        ty = nx
-        vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
-        vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
-        vt = (v[a, 0] - vmx) * tx + (v[a, 1] - vmy) * ty
-        f_t = ft[a, 0] * tx + ft[a, 1] * ty - k * vt * dt
-        lim = mu * fn
-        if abs(f_t) > lim:
-            f_t = lim if f_t > 0.0 else -lim
-        w_fr += -f_t * vt * dt
-        ft[a, 0] = f_t * tx
-        ft[a, 1] = f_t * ty
-        fx = fn * nx + f_t * tx
-        fy = fn * ny + f_t * ty
-        f[a, 0] += fx
-        f[a, 1] += fy
-        f[p0, 0] -= (1.0 - bxi) * fx
-        f[p0, 1] -= (1.0 - bxi) * fy
-        f[p1, 0] -= bxi * fx
-        f[p1, 1] -= bxi * fy
+        dw, de = _node_segment_force(a, p0, p1, bxi, math.sqrt(best), x, v, k, mu, dt, ft, f)
+        w_fr += dw
+        e_pen += de
     return w_fr, e_pen
 
 
