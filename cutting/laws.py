@@ -30,6 +30,8 @@ Objective rate: Jaumann, integrated with the Hughes–Winget rotation
 ``R = (I − ½WΔt)⁻¹(I + ½WΔt)``, ``σ ← R σ Rᵀ`` — an exact rotation, so a rigidly spinning
 stressed body keeps its stress magnitude to round-off.
 
+Failed material (``failed_update``): only compressive pressure, the loss of cohesion of the report.
+
 Equation of state: linear in the density ratio, ``p = K (ρ/ρ0 − 1)`` (compression positive).
 """
 
@@ -112,6 +114,16 @@ def elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G):
             syy + lam * tr + 2.0 * G * deyy,
             szz + lam * tr,
             sxy + 2.0 * G * dexy)
+
+
+@njit(cache=True)
+def failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G):
+    """Stress of a failed point (tearing parameter past T_crit): loss of cohesion, so it keeps
+    only a compressive pressure, ``σ ← min(σ_m⁻ + K tr Δε, 0) I`` with ``σ_m⁻ = min(tr σ/3, 0)``
+    and ``K = λ + 2G/3``: no tension and no shear are carried."""
+    pm = min((sxx + syy + szz) / 3.0, 0.0) + (lam + 2.0 * G / 3.0) * (dexx + deyy)
+    pm = min(pm, 0.0)
+    return pm, pm, pm, 0.0
 
 
 @njit(cache=True)

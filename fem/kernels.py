@@ -32,7 +32,14 @@ import math
 import numpy as np
 from numba import njit
 
-from cutting.laws import elastic_update, radial_return, rotate_stress, strain_increment, tearing_increment
+from cutting.laws import (
+    elastic_update,
+    failed_update,
+    radial_return,
+    rotate_stress,
+    strain_increment,
+    tearing_increment,
+)
 
 # material table columns (one row per material; see model.material_row)
 M_RHO, M_LAM, M_G, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_C, M_M, M_TCRIT = range(11)
@@ -175,13 +182,7 @@ def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig
             dv = wq[q] * abs(L[c, q, 4])
             # internal work at the mid-increment stress (trapezoid)
             if failed[c, q]:
-                pm = min((sxx + syy + szz) / 3.0, 0.0)
-                nxx, nyy, nzz, nxy = elastic_update(pm, pm, pm, 0.0, dexx, deyy, dexy, lam, G)
-                pm = min((nxx + nyy + nzz) / 3.0, 0.0)
-                nxx = pm
-                nyy = pm
-                nzz = pm
-                nxy = 0.0
+                nxx, nyy, nzz, nxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
             elif is_plastic:
                 nxx, nyy, nzz, nxy, ep, dep, dwp = radial_return(
                     sxx, syy, szz, sxy, dexx, deyy, dexy, eqps[c, q], lam, G,

@@ -41,3 +41,15 @@ def test_tearing_near_hydrostatic_tension_is_finite():
     """σ_max − σ_m → 0 (nearly hydrostatic tension) gives a large but finite increment."""
     v = tearing_increment(S, S, S * (1 - 1e-14), 0.0, D, 4.0)
     assert v > 1e6 * D and v < float("inf")
+
+
+def test_failed_point_keeps_only_compressive_pressure():
+    """After failure: tension and shear vanish; compression follows the bulk modulus,
+    p = min(σ_m⁻ + K tr Δε, 0), K = λ + 2G/3."""
+    from cutting.laws import failed_update
+
+    lam, G = 50e9, 26e9
+    K = lam + 2 * G / 3
+    assert failed_update(S, 0.0, 0.0, S, 1e-3, 0.0, 0.0, lam, G) == (0.0, 0.0, 0.0, 0.0)
+    p = failed_update(-S, -S, -S, S, -1e-4, 0.0, 0.0, lam, G)
+    assert p[0] == p[1] == p[2] == pytest.approx(-S - K * 1e-4) and p[3] == 0.0
