@@ -61,23 +61,21 @@ class Fig2(Study):
         if art is not None:
             fig.colorbar(art, ax=list(axes[0]), label="equivalent plastic strain ε̄p",
                          shrink=0.8)
-        fig.savefig(rep.figure("fig2_chips.png", "Chip and ε̄p at the end of the cut "
-                                                 "(deleted cells are not drawn)"), dpi=130)
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
+        plots.save(fig, rep.figure("fig2_chips.png", "Chip and ε̄p at the end of the cut "
+                                                     "(deleted cells are not drawn)"))
         fig, axes = plots.figure(2, 1, width=5.0)
         for c in cases:
             h = results.read_history(c.folder(root) / "history.csv")
             travel = h["time"] * c.scene.process.cutting_speed / c.scene.t0
             for ax, q in zip(axes[0], ("Fc", "Ft"), strict=True):
-                ax.plot(travel, h[q] / 1e3, label=c.label, lw=0.9)
+                plots.history(ax, travel, h[q] / 1e3, c.label)
         for ax, q in zip(axes[0], ("Fc", "Ft"), strict=True):
             ax.set_xlabel("tool travel / t0")
             ax.set_ylabel(f"{q} [N/mm]")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
-        plots.save(fig, rep.figure("fig2_forces.png", "Cutting and thrust force histories"))
+        plots.save(fig, rep.figure("fig2_forces.png", "Cutting and thrust force histories "
+                                   "(thin: samples; bold: moving average over 0.5 t0 of travel)"))
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
                            "dead cells", "orphan nodes", "worst triangle quality",
                            "cells / particles", "wall s"], rows,

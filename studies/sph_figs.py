@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from cutting import scene as sc
@@ -57,8 +56,7 @@ def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis"
         axes[k // ncols, k % ncols].set_axis_off()
     if art is not None:
         fig.colorbar(art, ax=axes.ravel().tolist(), label="ε̄p", shrink=0.7)
-    fig.savefig(rep.figure(name, caption), dpi=120)
-    plt.close(fig)
+    plots.save(fig, rep.figure(name, caption))
 
 
 class Fig3(Study):
