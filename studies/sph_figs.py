@@ -14,9 +14,9 @@ import numpy as np
 
 from cutting import scene as sc
 from cutting import theory
+from cutting.chip import chip_ratio_and_shear_angle, chip_thickness, cleavage_lines, stagnation_area
 from studies import plots
 from studies.base import Study, level_scene
-from studies.chip import chip_ratio_and_shear_angle, chip_thickness, cleavage_lines, stagnation_area
 from studies.frames import draw, last_frame
 from studies.runner import Case
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from studies.chip import chip_ratio_and_shear_angle, chip_thickness, rake_frame, stagnation_area
+from cutting.chip import chip_ratio_and_shear_angle, chip_thickness, rake_frame, stagnation_area
 
 
 def test_chip_thickness_of_a_band():
@@ -41,7 +41,7 @@ def test_cleavage_line_detection():
     """A square lattice (spacing 1) with one row pair pulled apart by 0.8 over x ∈ [10, 30]
     has one cleavage line of length 20–22 (the particles just beyond each crack tip lose a
     neighbour too: one spacing at each end); the intact lattice has none."""
-    from studies.chip import cleavage_lines
+    from cutting.chip import cleavage_lines
 
     x, y = np.meshgrid(np.arange(0, 40.0), np.arange(0, 20.0))
     pts = np.column_stack([x.ravel(), y.ravel()])

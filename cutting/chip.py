@@ -1,4 +1,4 @@
-r"""Chip measurements from a frame (particle or node positions), shared by the figure studies.
+r"""Chip measurements from positions (particles or nodes), shared by the engines and the studies.
 
 Chip thickness ``t_c``: workpiece points above the original top surface (y > t0) whose
 projection on the rake face lies ``a … b`` from the tip (defaults 1.5 t0 … 3.5 t0) are the chip
