@@ -1,5 +1,13 @@
 """sph — updated-Lagrangian solid SPH engine (numba) for the cutting scene.
 
-Reads a :class:`cutting.Scene`; never imports ``fem``. The engine itself is the subject of the
-SPH issue; this package holds it as it is built.
+Reads a :class:`cutting.Scene`; never imports ``fem``.
+
+* :mod:`sph.kernel` — cubic-spline kernel (2D, support 2h, symmetrised h);
+* :mod:`sph.neighbors` — cell-linked-list search into fixed-capacity buffers (overflow → regrow);
+* :mod:`sph.physics` — the compiled kernels of the step (velocity gradient, stress update with the
+  laws of :mod:`cutting.laws`, forces, smoothing, contact, leapfrog halves);
+* :mod:`sph.engine` — the generic engine: :class:`~sph.engine.Body` sets of particles and the
+  :class:`~sph.engine.Simulation` composed from a scene's effects;
+* :mod:`sph.builder` — the orthogonal-cutting set-up from a scene;
+* :mod:`sph.run` — ``run(scene, out, *, resume=False, progress=True)``: the result folder.
 """

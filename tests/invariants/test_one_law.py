@@ -1,6 +1,6 @@
 r"""One law, two callers: the engines call the pointwise laws of ``cutting.laws`` themselves.
 
-1. The engine modules hold the very function objects of ``cutting.laws`` (no copies).
+1. Both engines' kernel modules hold the very function objects of ``cutting.laws`` (no copies).
 2. A material point driven through the FE model's quadrature-point stress update gives, to
    round-off, what the law gives when called directly: simple shear with spin,
    ``L = [[0, γ̇], [0, 0]]`` at γ̇ = 1e5 1/s, Δt = 1e-8 s, 3000 steps (ε̄p well past ε_L),
@@ -15,6 +15,15 @@ from cutting.material import AL6061_T6
 
 SHARED = ("radial_return", "rotate_stress", "strain_increment", "tearing_increment",
           "elastic_update", "failed_update")
+
+
+def test_sph_kernels_hold_the_shared_laws():
+    from sph import physics
+
+    used = [n for n in SHARED if hasattr(physics, n)]
+    assert {"radial_return", "rotate_stress", "tearing_increment", "failed_update"} <= set(used)
+    for name in used:
+        assert getattr(physics, name) is getattr(laws, name), name
 
 
 def test_fem_kernels_hold_the_shared_laws():

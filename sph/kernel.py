@@ -1,0 +1,47 @@
+r"""The cubic-spline (M4) smoothing kernel in 2D, with symmetrised smoothing length.
+
+Monaghan & Lattanzio (1985), support 2h, 2D normalisation σ = 10 / (7π h²)::
+
+    W(q, h) = σ (1 − 3/2 q² + 3/4 q³)       0 ≤ q < 1
+    W(q, h) = σ / 4 (2 − q)³                1 ≤ q < 2          q = r / h
+    W(q, h) = 0                             q ≥ 2
+
+For a pair (i, j) the kernel is evaluated with ``h_ij = (h_i + h_j) / 2`` (variable h,
+symmetrised), so ``W_ij = W_ji`` and ``∇_i W_ij = −∇_j W_ji`` bit for bit: pair forces are exactly
+antisymmetric. :func:`grad_factor` returns ``F = (1/r) dW/dr`` so that ``∇_i W_ij = F (x_i − x_j)``
+(finite at r = 0).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+SIGMA_2D = 10.0 / (7.0 * math.pi)
+
+
+@njit(cache=True)
+def w_cubic(r, h):
+    """W(r, h) [1/m²] of the 2D cubic spline."""
+    q = r / h
+    s = SIGMA_2D / (h * h)
+    if q < 1.0:
+        return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    if q < 2.0:
+        t = 2.0 - q
+        return 0.25 * s * t * t * t
+    return 0.0
+
+
+@njit(cache=True)
+def grad_factor(r, h):
+    """F = (1/r) ∂W/∂r [1/m⁴]: ``∇_i W_ij = F (x_i − x_j)``; F ≤ 0 inside the support."""
+    q = r / h
+    s = SIGMA_2D / (h * h * h * h)
+    if q < 1.0:
+        return s * (-3.0 + 2.25 * q)
+    if q < 2.0:
+        t = 2.0 - q
+        return -0.75 * s * t * t / q
+    return 0.0

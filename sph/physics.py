@@ -1,0 +1,567 @@
+r"""The compiled particle kernels of the SPH step, one per algorithm phase (numba).
+
+Notation: ``V_i = m_i / ρ_i`` (true mass and density, frozen for the whole step so that every
+pass sees the same volumes: the angular-momentum identity of the corrected form needs it),
+``g = ∇_i W_ij = F(r, h_ij) (x_i − x_j)``, ``C_i`` the kernel-gradient correction (identity
+when the effect is off), ``g̃ = C_i g``.
+
+* :func:`velocity_gradient` — ``L_i = Σ_j V_j (v_j − v_i) ⊗ C_i g`` (``L_ab = ∂v_a/∂x_b``);
+  with ``kernel_correction`` first ``C_i = B_i^{-T}``, ``B_i = Σ_j V_j (x_j − x_i) ⊗ g``
+  (Bonet & Lok 1999), so that L is exact for linear velocity fields; with
+  ``conservative_smoothing`` also the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included).
+* :func:`update_stress` — continuity ``ρ̇ = −ρ tr L``; Jaumann rotation (Hughes–Winget) and
+  Hooke / J2 radial return / tearing / the failed-point law from :mod:`cutting.laws` (called,
+  never copied): a failed particle keeps only a compressive mean stress; Monaghan's artificial stress tensor
+  ``R_i = −ε σ'_i / ρ_i²`` on the tensile principal stresses (Monaghan 2000; Gray, Monaghan &
+  Swift 2001).
+* :func:`internal_force` — momentum (Bonet–Lok variational form, conserving linear and angular
+  momentum exactly when C is on)::
+
+      m_i dv_i/dt = Σ_j V_i V_j (σ_i C_i + σ_j C_j) g
+                    − Σ_j m'_i m'_j Π_ij g                         Monaghan viscosity
+                    + Σ_j m_i m_j (r̂·(R_i + R_j)·r̂) f_ij^n g         artificial stress
+
+  ``Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄'`` for approaching pairs, ``μ_ij = h_ij v_ij·x_ij /
+  (r² + 0.01 h_ij²)`` (Monaghan 1992), ``f_ij = W(r)/W(Δp)``. The artificial-stress pair term is
+  projected on the pair axis (a central force), so angular momentum is conserved; this differs
+  from Monaghan's tensor form only by the transverse part.
+* :func:`conservative_smoothing` — Wen, Hicks & Swegle (1994): each field is blended towards
+  its kernel average. Velocity is smoothed by pairwise, equal and opposite, central impulses
+  ``J_ij = 2c μ_ij ω_ij ((v_j − v_i)·r̂) r̂`` (``μ_ij`` the reduced mass, ``ω_ij`` a symmetric
+  Shepard weight), so linear and angular momentum are conserved and a rigid rotation is left
+  alone. The stress *increment* of the step is blended with weights ``c V_j W_ij / S_i``
+  (failed particles excluded): blending the stress itself would relax any body under a
+  sustained load (an elastic tool crept by ~2 spacings over a short cut), blending its
+  increment filters the same step-to-step noise without that creep.
+* :func:`rigid_contact`, :func:`body_contact` / :func:`body_contact_reaction` — penalty contact
+  with regularised Coulomb friction against the tool's signed-distance function; for an elastic
+  tool the surface moves with the tool's displacement interpolated from its particles and the
+  reaction goes back to those particles with the same weights (momentum conserved). The
+  penalty k [N/m per m of overlap, per unit width] is ``contact_penalty`` × the P-wave modulus
+  ρc² of the softer body: a particle's contact frequency is then c/s, the same as the wave limit,
+  so the CFL step covers it (stable for contact_penalty up to ≈ 20).
+* :func:`kick`, :func:`drift` — the leapfrog halves; prescribed velocity components and their
+  reactions (the external work).
+
+Energy accumulators are per particle (summed only at output): nothing is reduced per step
+except the maximum displacement and speed (chunked, race free).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from cutting.laws import (
+    elastic_update,
+    failed_update,
+    radial_return,
+    rotate_stress,
+    strain_increment,
+    tearing_increment,
+)
+from cutting.tool import signed_distance
+
+from .kernel import grad_factor, w_cubic
+
+# columns of the material table ``mats`` (one row per material)
+M_LAM, M_G, M_K, M_SY, M_A, M_N, M_EL, M_MTEAR, M_TCRIT, M_PLASTIC, M_C = range(11)
+N_MAT_COLS = 11
+
+
+@njit(cache=True)
+def elastic_energy_density(sxx, syy, szz, sxy, G, K):
+    """½ σ:C⁻¹:σ = s:s/(4G) + (tr σ)²/(18K) [J/m³] (isotropic, with σzz)."""
+    p = (sxx + syy + szz) / 3.0
+    dx = sxx - p
+    dy = syy - p
+    dz = szz - p
+    return (dx * dx + dy * dy + dz * dz + 2.0 * sxy * sxy) / (4.0 * G) + p * p / (2.0 * K)
+
+
+@njit(cache=True, parallel=True)
+def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
+    """Velocity gradient L (n, 4) = (Lxx, Lxy, Lyx, Lyy); optional correction C (n, 4) and
+    Shepard sums S (n,) (None when their effect is off)."""
+    n = x.shape[0]
+    for i in prange(n):
+        xi = x[i, 0]
+        yi = x[i, 1]
+        hi = h[i]
+        c00 = 1.0
+        c01 = 0.0
+        c10 = 0.0
+        c11 = 1.0
+        if C is not None:
+            b00 = 0.0
+            b01 = 0.0
+            b10 = 0.0
+            b11 = 0.0
+            for k in range(nn[i]):
+                j = nbr[i, k]
+                ex = xi - x[j, 0]
+                ey = yi - x[j, 1]
+                r = math.sqrt(ex * ex + ey * ey)
+                hij = 0.5 * (hi + h[j])
+                if r >= 2.0 * hij:
+                    continue
+                F = grad_factor(r, hij)
+                Vj = vol[j]
+                b00 -= Vj * ex * F * ex
+                b01 -= Vj * ex * F * ey
+                b10 -= Vj * ey * F * ex
+                b11 -= Vj * ey * F * ey
+            det = b00 * b11 - b01 * b10
+            if det > 1.0e-2:  # well-supported particle: C = B^{-T}; else no correction
+                c00 = b11 / det
+                c01 = -b10 / det
+                c10 = -b01 / det
+                c11 = b00 / det
+            C[i, 0] = c00
+            C[i, 1] = c01
+            C[i, 2] = c10
+            C[i, 3] = c11
+        l00 = 0.0
+        l01 = 0.0
+        l10 = 0.0
+        l11 = 0.0
+        s = 0.0
+        vix = v[i, 0]
+        viy = v[i, 1]
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r = math.sqrt(ex * ex + ey * ey)
+            hij = 0.5 * (hi + h[j])
+            if r >= 2.0 * hij:
+                continue
+            F = grad_factor(r, hij)
+            gx = F * ex
+            gy = F * ey
+            tx = c00 * gx + c01 * gy
+            ty = c10 * gx + c11 * gy
+            Vj = vol[j]
+            dvx = Vj * (v[j, 0] - vix)
+            dvy = Vj * (v[j, 1] - viy)
+            l00 += dvx * tx
+            l01 += dvx * ty
+            l10 += dvy * tx
+            l11 += dvy * ty
+            if S is not None:
+                s += Vj * w_cubic(r, hij)
+        L[i, 0] = l00
+        L[i, 1] = l01
+        L[i, 2] = l10
+        L[i, 3] = l11
+        if S is not None:
+            S[i] = s + vol[i] * w_cubic(0.0, hi)
+
+
+@njit(cache=True, parallel=True)
+def update_stress(L, dt, rho, mass, sig, mat_id, mats, eqps, wp, T, failed, other_w, dsig):
+    """Continuity, Jaumann rotation and the constitutive update of every particle.
+
+    ``eqps``/``wp`` (plasticity), ``T``/``failed`` (failure) and ``R`` (artificial stress) are
+    None when their effect is off: the compiled kernel then has no such branch. ``dsig``
+    (conservative smoothing, else None) receives the stress increment of the step.
+    """
+    n = L.shape[0]
+    for i in prange(n):
+        mt = mat_id[i]
+        lam = mats[mt, M_LAM]
+        G = mats[mt, M_G]
+        K = mats[mt, M_K]
+        dexx, deyy, dexy, wdt = strain_increment(L[i, 0], L[i, 1], L[i, 2], L[i, 3], dt)
+        rho[i] = rho[i] * (1.0 - (dexx + deyy))
+        sxx, syy, szz, sxy = rotate_stress(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], wdt)
+        done = False
+        if failed is not None:
+            if failed[i] != 0:
+                sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+                done = True
+        if not done:
+            if eqps is not None and mats[mt, M_PLASTIC] > 0.0:
+                sxx, syy, szz, sxy, eq, deq, dwp = radial_return(
+                    sxx, syy, szz, sxy, dexx, deyy, dexy, eqps[i], lam, G, mats[mt, M_SY],
+                    mats[mt, M_A], mats[mt, M_N], mats[mt, M_EL])
+                eqps[i] = eq
+                wp[i] += dwp * mass[i] / rho[i]
+                if T is not None and failed is not None:
+                    T[i] += tearing_increment(sxx, syy, szz, sxy, deq, mats[mt, M_MTEAR])
+                    if T[i] >= mats[mt, M_TCRIT]:
+                        failed[i] = 1  # loss of cohesion: only compressive pressure remains
+                        e0 = elastic_energy_density(sxx, syy, szz, sxy, G, K)
+                        sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, 0.0, 0.0, 0.0,
+                                                           lam, G)
+                        e1 = elastic_energy_density(sxx, syy, szz, sxy, G, K)
+                        other_w[i] += (e0 - e1) * mass[i] / rho[i]
+            else:
+                sxx, syy, szz, sxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+        if dsig is not None:
+            dsig[i, 0] = sxx - sig[i, 0]
+            dsig[i, 1] = syy - sig[i, 1]
+            dsig[i, 2] = szz - sig[i, 2]
+            dsig[i, 3] = sxy - sig[i, 3]
+        sig[i, 0] = sxx
+        sig[i, 1] = syy
+        sig[i, 2] = szz
+        sig[i, 3] = sxy
+
+
+@njit(cache=True, parallel=True)
+def stress_matrix(sig, rho, C, A, R, as_eps):
+    """The stress matrix ``A = σ C`` read by :func:`internal_force` (σ when C is None) and,
+    when R is not None, Monaghan's artificial stress ``R = −ε σ'/ρ²`` on the tensile principal
+    stresses σ' (rotated back to x, y)."""
+    n = sig.shape[0]
+    for i in prange(n):
+        sxx = sig[i, 0]
+        syy = sig[i, 1]
+        sxy = sig[i, 3]
+        if C is not None:
+            A[i, 0] = sxx * C[i, 0] + sxy * C[i, 2]
+            A[i, 1] = sxx * C[i, 1] + sxy * C[i, 3]
+            A[i, 2] = sxy * C[i, 0] + syy * C[i, 2]
+            A[i, 3] = sxy * C[i, 1] + syy * C[i, 3]
+        else:
+            A[i, 0] = sxx
+            A[i, 1] = sxy
+            A[i, 2] = sxy
+            A[i, 3] = syy
+        if R is not None:
+            # principal in-plane stresses and directions; R' = −ε σ'/ρ² where σ' > 0
+            cc = 0.5 * (sxx + syy)
+            rr = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+            th = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
+            ct = math.cos(th)
+            st = math.sin(th)
+            s1 = cc + rr
+            s2 = cc - rr
+            ir2 = 1.0 / (rho[i] * rho[i])
+            r1 = -as_eps * s1 * ir2 if s1 > 0.0 else 0.0
+            r2 = -as_eps * s2 * ir2 if s2 > 0.0 else 0.0
+            R[i, 0] = r1 * ct * ct + r2 * st * st
+            R[i, 1] = r1 * st * st + r2 * ct * ct
+            R[i, 2] = (r1 - r2) * st * ct
+
+
+@njit(cache=True, parallel=True)
+def internal_force(x, v, vol, mass, minert, rho, h, c, A, nbr, nn, force, av, visc_w, R, as_n,
+                   as_wdp, other_w, dt):
+    """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
+    or None) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of the
+    initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w."""
+    n = x.shape[0]
+    for i in prange(n):
+        xi = x[i, 0]
+        yi = x[i, 1]
+        hi = h[i]
+        Vi = vol[i]
+        a00 = A[i, 0]
+        a01 = A[i, 1]
+        a10 = A[i, 2]
+        a11 = A[i, 3]
+        fx = 0.0
+        fy = 0.0
+        fvx = 0.0
+        fvy = 0.0
+        fax = 0.0
+        fay = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r2 = ex * ex + ey * ey
+            r = math.sqrt(r2)
+            hij = 0.5 * (hi + h[j])
+            if r >= 2.0 * hij:
+                continue
+            F = grad_factor(r, hij)
+            gx = F * ex
+            gy = F * ey
+            VV = Vi * vol[j]
+            fx += VV * ((a00 + A[j, 0]) * gx + (a01 + A[j, 1]) * gy)
+            fy += VV * ((a10 + A[j, 2]) * gx + (a11 + A[j, 3]) * gy)
+            if av is not None:
+                vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
+                if vr < 0.0:
+                    mu = hij * vr / (r2 + 0.01 * hij * hij)
+                    cij = 0.5 * (c[i] + c[j])
+                    rij = 0.5 * (rho[i] * minert[i] / mass[i] + rho[j] * minert[j] / mass[j])
+                    q = minert[i] * minert[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
+                    fvx -= q * gx
+                    fvy -= q * gy
+            if R is not None:
+                if r > 0.0:
+                    rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
+                          + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / r2
+                    if rn != 0.0:
+                        fq = (w_cubic(r, hij) / w_cubic(as_wdp * hij, hij)) ** as_n
+                        q = mass[i] * mass[j] * rn * fq
+                        fax += q * gx
+                        fay += q * gy
+        force[i, 0] = fx + fvx + fax
+        force[i, 1] = fy + fvy + fay
+        if visc_w is not None:
+            visc_w[i] -= (fvx * v[i, 0] + fvy * v[i, 1]) * dt
+        if R is not None:
+            other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
+
+
+@njit(cache=True, parallel=True)
+def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, coef, failed, mat_id,
+                           mats, v_out, sig_out, visc_w, other_w):
+    """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses) and of the stress
+    increment of the step ``dsig`` into v_out / sig_out; the kinetic and elastic energy it
+    removes go to visc_w / other_w."""
+    n = x.shape[0]
+    for i in prange(n):
+        xi = x[i, 0]
+        yi = x[i, 1]
+        hi = h[i]
+        mi = minert[i]
+        Vi = vol[i]
+        Si = S[i]
+        fi = False
+        if failed is not None:
+            fi = failed[i] != 0
+        dvx = 0.0
+        dvy = 0.0
+        d0 = 0.0
+        d1 = 0.0
+        d2 = 0.0
+        d3 = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r2 = ex * ex + ey * ey
+            r = math.sqrt(r2)
+            hij = 0.5 * (hi + h[j])
+            if r >= 2.0 * hij or r == 0.0:
+                continue
+            w = w_cubic(r, hij)
+            Vj = vol[j]
+            om = 0.5 * w * (Vj / Si + Vi / S[j])
+            mj = minert[j]
+            mu = mi * mj / (mi + mj)
+            proj = ((v[j, 0] - v[i, 0]) * ex + (v[j, 1] - v[i, 1]) * ey) / r2
+            J = 2.0 * coef * mu * om * proj
+            dvx += J * ex
+            dvy += J * ey
+            if not fi:
+                use = True
+                if failed is not None:
+                    use = failed[j] == 0
+                if use:
+                    wj = coef * Vj * w / Si
+                    d0 += wj * (dsig[j, 0] - dsig[i, 0])
+                    d1 += wj * (dsig[j, 1] - dsig[i, 1])
+                    d2 += wj * (dsig[j, 2] - dsig[i, 2])
+                    d3 += wj * (dsig[j, 3] - dsig[i, 3])
+        nvx = v[i, 0] + dvx / mi
+        nvy = v[i, 1] + dvy / mi
+        v_out[i, 0] = nvx
+        v_out[i, 1] = nvy
+        visc_w[i] -= 0.5 * mi * (nvx * nvx + nvy * nvy - v[i, 0] ** 2 - v[i, 1] ** 2)
+        sig_out[i, 0] = sig[i, 0] + d0
+        sig_out[i, 1] = sig[i, 1] + d1
+        sig_out[i, 2] = sig[i, 2] + d2
+        sig_out[i, 3] = sig[i, 3] + d3
+        G = mats[mat_id[i], M_G]
+        K = mats[mat_id[i], M_K]
+        e0 = elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], G, K)
+        e1 = elastic_energy_density(sig_out[i, 0], sig_out[i, 1], sig_out[i, 2], sig_out[i, 3],
+                                    G, K)
+        other_w[i] -= Vi * (e1 - e0)
+
+
+@njit(cache=True)
+def _friction(vx, vy, nx, ny, fn, mu, m, dt):
+    """Regularised Coulomb force opposing the tangential slip (vx, vy)·t: magnitude μ f_n when
+    sliding; below the regularisation speed 2 μ f_n Δt / m it damps half the slip per step
+    (stick), which keeps the explicit update stable. Returns (ftx, fty, dissipation rate)."""
+    vn = vx * nx + vy * ny
+    tx = vx - vn * nx
+    ty = vy - vn * ny
+    vt = math.sqrt(tx * tx + ty * ty)
+    vreg = 2.0 * mu * fn * dt / m
+    den = max(vt, vreg)
+    if den <= 0.0:
+        return 0.0, 0.0, 0.0
+    s = -mu * fn / den
+    ftx = s * tx
+    fty = s * ty
+    return ftx, fty, -(ftx * tx + fty * ty)
+
+
+@njit(cache=True, parallel=True)
+def rigid_contact(x, v, spacing, minert, body, wbody, g, box, k, mu, dt, force, fc, cpt, pen,
+                  fric_w):
+    """Penalty contact of the particles of body ``wbody`` on the rigid tool ``g`` (its packed
+    geometry): overlap p = s_i/2 − d (d the signed distance), normal force k p n, friction
+    when ``mu`` is not None. Writes fc (force on the particle), cpt (contact point), pen."""
+    n = x.shape[0]
+    for i in prange(n):
+        fc[i, 0] = 0.0
+        fc[i, 1] = 0.0
+        pen[i] = 0.0
+        if body[i] != wbody:
+            continue
+        px = x[i, 0]
+        py = x[i, 1]
+        if px < box[0] or px > box[1] or py < box[2] or py > box[3]:
+            continue
+        d, nx, ny = signed_distance(g, px, py)
+        p = 0.5 * spacing[i] - d
+        if p <= 0.0:
+            continue
+        fn = k * p
+        fx = fn * nx
+        fy = fn * ny
+        if mu is not None:
+            ftx, fty, dis = _friction(v[i, 0], v[i, 1], nx, ny, fn, mu, minert[i], dt)
+            fx += ftx
+            fy += fty
+            fric_w[i] += dis * dt
+        force[i, 0] += fx
+        force[i, 1] += fy
+        fc[i, 0] = fx
+        fc[i, 1] = fy
+        cpt[i, 0] = px - d * nx
+        cpt[i, 1] = py - d * ny
+        pen[i] = p
+
+
+@njit(cache=True, parallel=True)
+def body_contact(x, v, X, spacing, h, minert, body, wbody, tbody, xnbr, xnn, g, k, mu, dt, force,
+                 fc, cpt, pen, wsum, fric_w):
+    """Contact of body ``wbody`` on the elastic tool body ``tbody``: the tool surface is the
+    signed-distance outline moved by the tool displacement u = Σ w_j (x_j − X_j) / Σ w_j
+    (w_j = W(r, h_j) over tool particles in reach); slip is relative to the tool velocity
+    interpolated alike. Writes the force fc on the workpiece particle and the weight sum wsum
+    for :func:`body_contact_reaction`."""
+    n = x.shape[0]
+    for i in prange(n):
+        fc[i, 0] = 0.0
+        fc[i, 1] = 0.0
+        pen[i] = 0.0
+        wsum[i] = 0.0
+        if body[i] != wbody or xnn[i] == 0:
+            continue
+        px = x[i, 0]
+        py = x[i, 1]
+        ws = 0.0
+        ux = 0.0
+        uy = 0.0
+        vx = 0.0
+        vy = 0.0
+        for kk in range(xnn[i]):
+            j = xnbr[i, kk]
+            if body[j] != tbody:
+                continue
+            ex = px - x[j, 0]
+            ey = py - x[j, 1]
+            w = w_cubic(math.sqrt(ex * ex + ey * ey), h[j])
+            ws += w
+            ux += w * (x[j, 0] - X[j, 0])
+            uy += w * (x[j, 1] - X[j, 1])
+            vx += w * v[j, 0]
+            vy += w * v[j, 1]
+        if ws <= 0.0:
+            continue
+        ux /= ws
+        uy /= ws
+        d, nx, ny = signed_distance(g, px - ux, py - uy)
+        p = 0.5 * spacing[i] - d
+        if p <= 0.0:
+            continue
+        fn = k * p
+        fx = fn * nx
+        fy = fn * ny
+        if mu is not None:
+            ftx, fty, dis = _friction(v[i, 0] - vx / ws, v[i, 1] - vy / ws, nx, ny, fn, mu,
+                                      minert[i], dt)
+            fx += ftx
+            fy += fty
+            fric_w[i] += dis * dt
+        force[i, 0] += fx
+        force[i, 1] += fy
+        fc[i, 0] = fx
+        fc[i, 1] = fy
+        cpt[i, 0] = px - d * nx
+        cpt[i, 1] = py - d * ny
+        pen[i] = p
+        wsum[i] = ws
+
+
+@njit(cache=True, parallel=True)
+def body_contact_reaction(x, h, body, tbody, xnbr, xnn, fc, wsum, force):
+    """Each tool particle gathers minus its share w_j / Σw of the contact forces it carries."""
+    n = x.shape[0]
+    for j in prange(n):
+        if body[j] != tbody:
+            continue
+        fx = 0.0
+        fy = 0.0
+        for kk in range(xnn[j]):
+            i = xnbr[j, kk]
+            if wsum[i] <= 0.0:
+                continue
+            ex = x[i, 0] - x[j, 0]
+            ey = x[i, 1] - x[j, 1]
+            w = w_cubic(math.sqrt(ex * ex + ey * ey), h[j]) / wsum[i]
+            fx -= w * fc[i, 0]
+            fy -= w * fc[i, 1]
+        force[j, 0] += fx
+        force[j, 1] += fy
+
+
+@njit(cache=True, parallel=True)
+def kick(v, force, fext, minert, dt, fix, vfix, reaction, ext_w, dt_next):
+    """v ← v + (f + f_ext) Δt / m'; prescribed components are set to vfix and their reaction
+    ``m'(v_fix − v)/Δt − f`` is stored; external work (reactions, f_ext) over the next drift."""
+    n = v.shape[0]
+    for i in prange(n):
+        w = 0.0
+        for a in range(2):
+            f = force[i, a]
+            if fext is not None:
+                f += fext[i, a]
+            if fix[i, a] != 0:
+                rea = minert[i] * (vfix[i, a] - v[i, a]) / dt - f
+                reaction[i, a] = rea
+                v[i, a] = vfix[i, a]
+                w += rea * vfix[i, a]
+            else:
+                v[i, a] += dt * f / minert[i]
+            if fext is not None:
+                w += fext[i, a] * v[i, a]
+        ext_w[i] += w * dt_next
+
+
+@njit(cache=True, parallel=True)
+def drift(x, v, dt, xref, out):
+    """x ← x + v Δt; ``out[c] = (max |x − x_ref|², max |v|²)`` over chunk c (race-free)."""
+    n = x.shape[0]
+    nch = out.shape[0]
+    for c in prange(nch):
+        lo = c * n // nch
+        hi = (c + 1) * n // nch
+        md = 0.0
+        mv = 0.0
+        for i in range(lo, hi):
+            x[i, 0] += v[i, 0] * dt
+            x[i, 1] += v[i, 1] * dt
+            dx = x[i, 0] - xref[i, 0]
+            dy = x[i, 1] - xref[i, 1]
+            d2 = dx * dx + dy * dy
+            v2 = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]
+            if d2 > md:
+                md = d2
+            if v2 > mv:
+                mv = v2
+        out[c, 0] = md
+        out[c, 1] = mv
