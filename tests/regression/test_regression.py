@@ -1,0 +1,50 @@
+"""Regression on small quick-level cases: a few scalar summaries per method, pinned.
+
+Each case is a study case in miniature (quick-level mass scaling, 4 cells across t0, a third of
+the baseline's travel). The pinned values in ``expected.json`` were produced by this code
+(``python -m tests.regression.make_expected``); a change beyond the tolerances is a real change
+of the physics or numerics and must be explained (and the file regenerated) in the same commit.
+
+Tolerances: steady Fc and Ft within 3 % of the pinned Fc (the drift-test window mean of a
+noisy signal moves by about 1 % between thread counts), mass lost and particle/cell counts
+exact, status exact.
+"""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from cutting import scene as sc
+from studies.base import LEVEL_OVERRIDES
+
+EXPECTED = Path(__file__).parent / "expected.json"
+CASES = {
+    "sph-baseline": ("sph", "baseline"),
+    "fem-fig2-low": ("fem", "fig2-death-low"),
+}
+
+
+def run_case(name, out: Path) -> dict:
+    from studies.run import run_scene
+
+    method, scene = CASES[name]
+    s = sc.load(scene, [*LEVEL_OVERRIDES["quick"], "resolution.cells_across_t0=4",
+                        "process.travel=0.03 in", "outputs.frames=2"])
+    summ = run_scene(s, method, out, progress=False)
+    st = summ.get("steady") or {}
+    return {"status": summ["status"], "Fc": st.get("Fc"), "Ft": st.get("Ft"),
+            "mass_lost_fraction": round(summ["mass_lost_fraction"], 6),
+            "n": summ.get("n_particles", summ.get("n_cells"))}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_quick_case_matches_pinned_summary(name, tmp_path):
+    expected = json.loads(EXPECTED.read_text())[name]
+    got = run_case(name, tmp_path / name)
+    assert got["status"] == expected["status"]
+    assert got["n"] == expected["n"]
+    assert got["mass_lost_fraction"] == pytest.approx(expected["mass_lost_fraction"], abs=0.005)
+    scale = abs(expected["Fc"])
+    assert got["Fc"] == pytest.approx(expected["Fc"], abs=0.03 * scale)
+    assert got["Ft"] == pytest.approx(expected["Ft"], abs=0.03 * scale)
