@@ -14,8 +14,10 @@ PYTHON312 ?= $(shell (pyenv which python 2>/dev/null || command -v python3.12) |
 
 .PHONY: demo test lint bench venv clean
 
+# The main job: the quick report (every study at the quick level, cached runs reused).
 demo: $(STAMP)
-	$(BIN)/cutbench demo
+	$(BIN)/cutbench validate --all
+	$(BIN)/cutbench report --level quick --jobs 2
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -15,7 +15,7 @@ import numpy as np
 
 from studies import plots
 from studies.base import Study
-from studies.fig7 import convergence_table, ladder_cases
+from studies.fig7 import SCENES, convergence_table, ladder_cases
 
 TARGETS = (0.10, 0.05, 0.02)
 
@@ -39,10 +39,9 @@ class AccuracyCost(Study):
     name = "accuracy_cost"
     title = "What accuracy costs: error in Fc vs wall time and memory, per method"
     methods = ("sph", "fem")
-    scene = "baseline"
 
     def cases(self, level):
-        return ladder_cases(self.scene, level, self.methods)
+        return ladder_cases(SCENES, level, self.methods)
 
     def write(self, rep, done, root, level):
         fig, axes = plots.figure(2, 1, width=4.6)

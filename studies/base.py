@@ -85,7 +85,7 @@ class Report:
 
 def _cell(x) -> str:
     if isinstance(x, float):
-        return f"{x:.4g}"
+        return f"{x:.4g}" if x == x else "—"
     return "" if x is None else str(x)
 
 

@@ -12,6 +12,7 @@ from cutting import effects as fx
 from cutting import scene as sc
 from studies import plots
 from studies.base import Study, level_scene
+from studies.fig7 import SCENES
 from studies.runner import Case
 
 RESOLUTION = {"quick": 6, "full": 16}
@@ -40,12 +41,11 @@ class EffectCost(Study):
     name = "effect_cost"
     title = "What each effect costs per step, and what it changes in Fc"
     methods = ("sph", "fem")
-    scene = "baseline"
 
     def cases(self, level):
         out = []
         for m in self.methods:
-            base = level_scene(self.scene, level, RESOLUTION[level])
+            base = level_scene(SCENES[m], level, RESOLUTION[level])
             out.append(Case(base, m, "all on"))
             for name in base.effects_for(m):
                 out.append(Case(without(base, m, name), m, f"no {name}"))

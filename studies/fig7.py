@@ -2,7 +2,8 @@
 
 SAND97-1961 Fig. 7: "Convergence of the SPH calculation is investigated by examination of the
 convergence of reaction forces and moments on the cutting tool" — +30° rake, t0 = 0.01 in.
-Here both methods run the ``baseline`` scene on a ladder of resolutions (cells across t0);
+Here both methods run these conditions (SPH ``baseline``, FE ``fig2-death-low``: see
+:data:`SCENES`) on a ladder of resolutions (cells across t0);
 the finest three give Richardson's extrapolated value, the observed order and Roache's GCI
 (:mod:`studies.convergence`).
 """
@@ -24,11 +25,17 @@ LADDERS = {"quick": {"sph": (4, 6, 9), "fem": (4, 6, 9)},
 QUANTITIES = (("Fc", "N/mm", 1e-3), ("Ft", "N/mm", 1e-3), ("M", "N·m/m", 1.0))
 
 
-def ladder_cases(scene_name: str, level: str, methods=("sph", "fem")) -> list[Case]:
+#: The +30°, t0 = 0.01 in cutting conditions per method. The FE model runs them with element
+#: death at ε̄p = 0.5 and no tearing failure (``fig2-death-low``): with tearing failure a failed
+#: cell keeps no shear stiffness and the mesh folds there (status ``distorted``).
+SCENES = {"sph": "baseline", "fem": "fig2-death-low"}
+
+
+def ladder_cases(scenes: dict, level: str, methods=("sph", "fem")) -> list[Case]:
     out = []
     for m in methods:
         for n in LADDERS[level][m]:
-            out.append(Case(level_scene(scene_name, level, n), m, f"{m} N={n}"))
+            out.append(Case(level_scene(scenes[m], level, n), m, f"{m} N={n}"))
     return out
 
 
@@ -50,10 +57,9 @@ class Fig7(Study):
     figure = ("Fig. 7: convergence of the SPH calculation is investigated by examination of the "
               "convergence of reaction forces and moments on the cutting tool.")
     methods = ("sph", "fem")
-    scene = "baseline"
 
     def cases(self, level):
-        return ladder_cases(self.scene, level, self.methods)
+        return ladder_cases(SCENES, level, self.methods)
 
     def write(self, rep, done, root, level):
         fig, axes = plots.figure(3, 1, width=4.2)
@@ -70,7 +76,7 @@ class Fig7(Study):
                     ax.axhline(res["f_ext"] * scale, color=st["color"], ls="--", lw=0.8)
                     ax.errorbar([ns[-1]], [vals[-1] * scale],
                                 yerr=[abs(res["gci_fine"] * vals[-1] * scale)],
-                                color=st["color"], capsize=4, lw=0)
+                                color=st["color"], capsize=4, elinewidth=1.2, fmt="none")
                     rows.append([m, q, unit, *[v * scale for v in vals[-3:]], res["p"],
                                  res["f_ext"] * scale, 100 * res["gci_fine"],
                                  100 * res["gci_medium"], res["oscillatory"]])
@@ -79,6 +85,9 @@ class Fig7(Study):
             ax.set_xlabel("cells across t0")
             ax.set_ylabel(f"steady {q} [{unit}]")
             ax.set_xscale("log")
+            ticks = sorted({c.scene.resolution.cells_across_t0 for c in done})
+            ax.set_xticks(ticks, [str(t) for t in ticks])
+            ax.minorticks_off()
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
         rep.text("Steady values come from the force history by the drift test "

@@ -65,8 +65,11 @@ def triangle_quality(points, tri) -> np.ndarray:
     return 4 * np.sqrt(3) * area / np.maximum(l2, 1e-300)
 
 
-def draw(ax, frame: Frame, scene, *, field="eqps", vmax=None, cmap="viridis", zoom=(5, 3, 3, 6),
-         title=""):
+TOOL_COLOUR = "#a9bcd0"  # steel blue-grey, distinct from a grey-scale workpiece
+
+
+def draw(ax, frame: Frame, scene, *, field="eqps", vmax=None, vmin=0.0, cmap="viridis",
+         zoom=(5, 3, 3, 6), title=""):
     """Draw ``frame`` coloured by ``field`` on ``ax``; returns the mappable (for a colorbar).
 
     ``zoom`` = (left, right, below, above) in multiples of t0 around the tool tip.
@@ -87,10 +90,10 @@ def draw(ax, frame: Frame, scene, *, field="eqps", vmax=None, cmap="viridis", zo
         fig_w = ax.figure.get_size_inches()[0] * 72 * ax.get_position().width
         dx_pts = scene.fine_spacing * mm / ((zoom[0] + zoom[1]) * t0 * mm) * fig_w
         s = max(dx_pts**2, 0.5)
-        ax.scatter(frame.points[~wp, 0] * mm, frame.points[~wp, 1] * mm, s=s, c="0.75",
+        ax.scatter(frame.points[~wp, 0] * mm, frame.points[~wp, 1] * mm, s=s, c=TOOL_COLOUR,
                    linewidths=0)
         art = ax.scatter(frame.points[wp, 0] * mm, frame.points[wp, 1] * mm, c=vals[wp], s=s,
-                         cmap=cmap, vmin=0, vmax=vmax, linewidths=0)
+                         cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
     else:
         alive = frame.cell_data.get("alive", np.ones(len(frame.triangles))) > 0.5
         body = frame.cell_data.get("body", np.zeros(len(frame.triangles)))
@@ -98,16 +101,15 @@ def draw(ax, frame: Frame, scene, *, field="eqps", vmax=None, cmap="viridis", zo
         wp = alive & (body == 0)
         c = vals if where == "cell" else None
         art = ax.tripcolor(frame.points[:, 0] * mm, frame.points[:, 1] * mm, tri[wp],
-                           facecolors=c[wp] if c is not None else None, cmap=cmap, vmin=0,
+                           facecolors=c[wp] if c is not None else None, cmap=cmap, vmin=vmin,
                            vmax=vmax, edgecolors="k", linewidth=0.05)
         tool = ~wp & alive & (body != 0)
         if tool.any():
-            ax.tripcolor(frame.points[:, 0] * mm, frame.points[:, 1] * mm, tri[tool],
-                         facecolors=np.zeros(tool.sum()), cmap="Greys", vmin=-1, vmax=1,
-                         edgecolors="0.5", linewidth=0.05)
+            ax.triplot(frame.points[:, 0] * mm, frame.points[:, 1] * mm, tri[tool],
+                       color=TOOL_COLOUR, lw=0.3)
     poly = scene.tool.polygon() * mm
     ax.add_patch(mpatches.Polygon(poly, closed=True, fill=not scene.tool.elastic,
-                                  facecolor="0.8", edgecolor="0.3", lw=0.8, zorder=3))
+                                  facecolor=TOOL_COLOUR, edgecolor="0.3", lw=0.8, zorder=3))
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     if title:

@@ -21,7 +21,8 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
         heads[name] = (report_study(st, level, root=root, reports=reports) if report_only
                        else run_study(st, level, jobs=jobs, root=root, reports=reports))
     lines = ["# cutbench reports", "",
-             f"Level **{level}**; built in {time.perf_counter() - t0:.0f} s by "
+             f"Level **{level}**; this build took {time.perf_counter() - t0:.0f} s (cases already "
+             "in the cache are read, not rerun) with "
              f"`cutbench report --level {level}`. Each study folder holds its README (figures, "
              "tables, provenance), the PNGs and the CSV tables.", "",
              "| study | reproduces (SAND97-1961 caption) | report |", "|---|---|---|"]

@@ -80,7 +80,9 @@ def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int
     import tempfile
 
     if threads:
-        os.environ.setdefault("NUMBA_NUM_THREADS", str(threads))
+        # cap the engine's threads (sph.engine.auto_threads reads CUTBENCH_THREADS); numba's own
+        # NUMBA_NUM_THREADS must not change once its thread pool exists in this process
+        os.environ["CUTBENCH_THREADS"] = str(threads)
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     lock = open(out / ".lock", "w")
@@ -163,8 +165,10 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
             out[c] = summ
             prog.done += 1
             prog.running = min(jobs, prog.total - prog.done)
-            prog.show(f"{c.scene.name} ({c.method}): {summ.get('status')}"
-                      + (f" in {summ['wall_time_s']:.0f} s" if "wall_time_s" in summ else ""))
+            prog.show(f"{c.scene.name} ({c.method}{', ' + c.label if c.label else ''}): "
+                      f"{summ.get('status')}"
+                      + (f" in {summ['wall_time_s']:.0f} s" if "wall_time_s" in summ else "")
+                      + (f" — {summ['error']}" if summ.get("error") else ""))
     return out
 
 

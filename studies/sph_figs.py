@@ -40,7 +40,8 @@ def measure(c: Case, s: dict, root) -> dict:
     return {"tc": tc, "r": r, "phi": phi, "stagnation_mm2": stag, "frame": fr}
 
 
-def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis", zoom=None):
+def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis", zoom=None,
+                vmin=0.0):
     nrows = max(1, math.ceil(len(items) / ncols))
     fig, axes = plots.figure(ncols, nrows, width=3.6, height=3.3)
     art = None
@@ -51,7 +52,7 @@ def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis"
             ax.set_axis_off()
             continue
         kw = {"zoom": zoom} if zoom else {}
-        art = draw(ax, fr, c.scene, vmax=vmax, cmap=cmap, title=title, **kw)
+        art = draw(ax, fr, c.scene, vmax=vmax, vmin=vmin, cmap=cmap, title=title, **kw)
     for k in range(len(items), nrows * ncols):
         axes[k // ncols, k % ncols].set_axis_off()
     if art is not None:
@@ -141,7 +142,8 @@ class Fig4(Study):
                          st.get("Ft", math.nan) / 1e3, n_lines, s.get("wall_time_s")])
             head[c.label] = {"cleavage_lines": n_lines}
         _image_grid(rep, "fig4_eqps.png", "−45° rake, ε̄p in grey scale as in the report, for "
-                    "each stabilisation variant", items, root, 2, vmax=2.0, cmap="Greys",
+                    "each stabilisation variant (the scale starts below 0 so that undeformed "
+                    "material shows light grey)", items, root, 2, vmax=2.0, vmin=-0.3, cmap="Greys",
                     zoom=(6, 3, 4, 5))
         rep.table("fig4", ["variant", "status", "Fc N/mm", "Ft N/mm", "cleavage lines",
                            "wall s"], rows,
