@@ -148,7 +148,10 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
     threads = max(1, (os.cpu_count() or 1) // max(jobs, 1))
     if executor is None:
         ctx = multiprocessing.get_context("spawn")
-        executor = lambda: cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)  # noqa: E731
+        # one fresh process per case: its peak memory (ru_maxrss) is the case's own, and each
+        # case starts its numba thread pool with the thread cap it is given
+        executor = lambda: cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx,  # noqa: E731
+                                                  max_tasks_per_child=1)
     with executor() as ex:
         futs = {}
         for c in todo:
