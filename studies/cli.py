@@ -6,6 +6,7 @@
     cutbench effects                     the effects a scene can ask for, and which engines have them
     cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume]
                                          simulate a scene; writes a result folder
+    cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
     cutbench study NAME --level quick|full [--jobs N]
                                          run a study's missing cases and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index)
@@ -113,6 +114,47 @@ def cmd_run(args) -> int:
     return 0 if summary["status"] in ("complete", "distorted") else 1
 
 
+def cmd_plot(args) -> int:
+    from pathlib import Path
+
+    from cutting import results
+    from studies import plots
+    from studies.frames import draw, last_frame
+
+    run = Path(args.run)
+    if not (run / "scene.toml").exists():
+        raise SceneError("not a run folder (no scene.toml)", file=str(run))
+    s = sc.load(run / "scene.toml")
+    fr = last_frame(run)
+    if fr is None:
+        raise SceneError("the run has no frames yet", file=str(run))
+    fig, axes = plots.figure(2, 1, width=5.6, height=4.6)
+    try:
+        art = draw(axes[0, 0], fr, s, field=args.field,
+                   title=f"{s.name}, t = {fr.time * 1e6:.1f} µs")
+    except KeyError:
+        raise SceneError(f"no field {args.field!r} in the frames", file=str(run)) from None
+    labels = {"eqps": "equivalent plastic strain ε̄p", "T": "tearing parameter T",
+              "failed": "failed (1) / intact (0)", "alive": "alive (1) / deleted (0)"}
+    fig.colorbar(art, ax=axes[0, 0], label=labels.get(args.field, args.field), shrink=0.8)
+    h = results.read_history(run / "history.csv")
+    travel = h["time"] * s.process.cutting_speed / s.t0
+    for q in ("Fc", "Ft"):
+        plots.history(axes[0, 1], travel, h[q] / 1e3, q)
+    axes[0, 1].set_xlabel("tool travel / t0")
+    axes[0, 1].set_ylabel("force per unit width [N/mm]")
+    axes[0, 1].grid(alpha=0.3)
+    axes[0, 1].legend()
+    summ = results.read_summary(run)
+    if summ:
+        axes[0, 1].set_title(f"{summ['method']}: {summ['status']}, {summ['wall_time_s']:.0f} s",
+                             fontsize=9)
+    out = Path(args.out) if args.out else run / "final.png"
+    plots.save(fig, out)
+    print(out)
+    return 0
+
+
 def cmd_study(args) -> int:
     from studies.base import report_study, run_study
     from studies.registry import studies
@@ -196,6 +238,11 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--resume", action="store_true", help="continue a killed run from its checkpoint")
     q.add_argument("--quiet", action="store_true", help="no progress line")
     q.set_defaults(fn=cmd_run)
+    q = sub.add_parser("plot", help="PNG of a run's last frame and force history")
+    q.add_argument("run", help="result folder of `cutbench run`")
+    q.add_argument("--field", default="eqps", help="frame field to colour by (default eqps)")
+    q.add_argument("--out", help="PNG path (default RUN/final.png)")
+    q.set_defaults(fn=cmd_plot)
     for name, helptext in (("study", "run one study and write its report"),
                            ("report", "run every study and write reports/README.md")):
         q = sub.add_parser(name, help=helptext)

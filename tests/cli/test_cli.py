@@ -66,3 +66,19 @@ def test_missing_scene_and_demo():
     assert r.returncode == 0
     for name in sc.builtin_names():
         assert name in r.stdout
+
+
+def test_run_then_plot_as_a_user(tmp_path):
+    """`cutbench run` a tiny scene, then `cutbench plot` it: a PNG appears; a missing folder is
+    one clear error with exit 2."""
+    out = tmp_path / "run"
+    r = cutbench("run", "baseline-rigid", "--method", "sph", "--resolution", "2", "--out",
+                 str(out), "--quiet", "--set", "process.travel=0.005 in",
+                 "--set", "outputs.frames=2")
+    assert r.returncode == 0, r.stderr
+    assert "complete" in r.stdout or "distorted" in r.stdout
+    r = cutbench("plot", str(out))
+    assert r.returncode == 0, r.stderr
+    assert (out / "final.png").stat().st_size > 10_000
+    r = cutbench("plot", str(tmp_path / "nothing"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
