@@ -30,7 +30,9 @@ def measure(c: Case, s: dict, root) -> dict:
     scene = c.scene
     wp = fr.point_data.get("body", np.zeros(len(fr.points))) == 0
     pts = fr.points[wp]
-    tc = chip_thickness(pts, scene.tool.rake, scene.t0, scene.fine_spacing)
+    # the rake-face line through the tool's sharp corner, as the SPH summary measures it
+    tc = chip_thickness(pts, scene.tool.rake, scene.t0, scene.fine_spacing,
+                        origin=scene.tool.corners()["sharp"])
     r, phi = chip_ratio_and_shear_angle(scene.t0, tc, scene.tool.rake)
     vel = fr.point_data.get("velocity")
     stag = None
