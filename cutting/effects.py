@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
+from . import spec
 from .errors import SceneError
 
 ENGINES = ("sph", "fem")
@@ -37,23 +38,13 @@ class Param:
     options: tuple = ()
 
     def parse(self, value, key: str):
-        if self.kind == "choice":
-            if value not in self.options:
-                raise SceneError(f"must be one of {', '.join(map(repr, self.options))}, "
-                                 f"got {value!r}", key=key)
-            return value
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SceneError(f"expected a number, got {value!r}", key=key)
-        if self.kind == "integer" and not isinstance(value, int):
-            raise SceneError(f"expected an integer, got {value!r}", key=key)
-        v = value if self.kind == "integer" else float(value)
-        if self.ge is not None and not v >= self.ge:
-            raise SceneError(f"must be >= {self.ge:g}, got {v!r}", key=key)
-        if self.gt is not None and not v > self.gt:
-            raise SceneError(f"must be > {self.gt:g}, got {v!r}", key=key)
-        if self.le is not None and not v <= self.le:
-            raise SceneError(f"must be <= {self.le:g}, got {v!r}", key=key)
-        return v
+        """The checked value (numbers as float): one message naming ``key`` if it fails
+        (:func:`cutting.spec.check_value`, the check every scene field goes through)."""
+        meta = {"kind": self.kind, "options": self.options}
+        meta.update({op: b for op, b in (("ge", self.ge), ("gt", self.gt), ("le", self.le))
+                     if b is not None})
+        spec.check_value(key, value, meta)
+        return float(value) if self.kind == "number" else value
 
 
 @dataclass(frozen=True)
@@ -114,10 +105,32 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                            "critical value stops carrying stress",
        fem={"criterion": Param("eqps", "'eqps' (critical ε̄p) or 'tearing' (tearing parameter)",
                                kind="choice", options=("eqps", "tearing")),
-            "critical": Param(1.0, "critical value of the criterion (tearing: overrides the "
-                                   "material's critical_tearing when given)", gt=0.0)},
+            "critical": Param(None, "critical value of the criterion (not given: 1.0 for eqps, "
+                                    "the material's critical_tearing for tearing)", gt=0.0)},
        requires=("plasticity",)),
 )}
+
+
+def register(effect: Effect) -> Effect:
+    """Add an effect to the registry (a plug-in or a test; built-ins are listed above). Each
+    engine that has it also needs a row in its effect table (CONTRIBUTING.md)."""
+    if effect.name in REGISTRY:
+        raise ValueError(f"effect {effect.name!r} is already registered")
+    for req in effect.requires:
+        if req not in REGISTRY:
+            raise ValueError(f"effect {effect.name!r} requires unknown effect {req!r}")
+    REGISTRY[effect.name] = effect
+    return effect
+
+
+def unregister(name: str) -> None:
+    """Remove an effect added by :func:`register`."""
+    REGISTRY.pop(name, None)
+
+
+def effect(name, meaning, *, sph=None, fem=None, requires=()) -> Effect:
+    """An :class:`Effect` from per-engine parameter tables (``None``: the engine lacks it)."""
+    return _e(name, meaning, sph=sph, fem=fem, requires=requires)
 
 
 def describe() -> list[tuple[str, str, str]]:

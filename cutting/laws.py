@@ -32,16 +32,49 @@ stressed body keeps its stress magnitude to round-off.
 
 Failed material (``failed_update``): only compressive pressure, the loss of cohesion of the report.
 
-Equation of state: linear in the density ratio, ``p = K (ρ/ρ0 − 1)`` (compression positive).
+Material update (``material_update``): the whole sequence of one point and one increment, the
+same for both engines — Jaumann rotation, then the failed-point law for a failed point, else the
+radial return (plastic material) or Hooke (elastic), then the tearing increment; a point whose T
+reaches T_crit fails *in this increment*: its stress is replaced at once by the failed-point
+stress and the elastic energy that releases is returned (the engines book it under 'other').
+
+Material table (``material_row``): one row of floats per material, columns ``M_*`` below, read
+by both engines' kernels (one layout for SPH particles and FE quadrature points).
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 _TINY = 1.0e-300
+
+#: columns of the material table (one row per material, see :func:`material_row`)
+(M_RHO, M_LAM, M_G, M_K, M_C, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_MTEAR, M_TCRIT) = range(12)
+N_MAT_COLS = 12
+
+
+def material_row(m, *, plastic: bool | None = None, density_scale: float = 1.0) -> np.ndarray:
+    """One row of the material table for :class:`cutting.material.Material` ``m``.
+
+    ``plastic`` (default: ``m.plastic``) False stores no flow law (the point stays elastic);
+    ``density_scale`` multiplies ρ (mass scaling) and divides the wave speed c = √(M/ρ) by its
+    square root. T_crit is ∞ for a material without one (it never fails).
+    """
+    row = np.zeros(N_MAT_COLS)
+    row[M_RHO] = m.density * density_scale
+    row[M_LAM] = m.lame_lambda
+    row[M_G] = m.shear_modulus
+    row[M_K] = m.bulk_modulus
+    row[M_C] = m.wave_speed / math.sqrt(density_scale)
+    if (m.plastic if plastic is None else plastic) and m.plastic:
+        row[M_SY], row[M_A], row[M_N], row[M_EL] = m.flow_params()
+        row[M_PLASTIC] = 1.0
+    row[M_MTEAR] = m.tearing_exponent
+    row[M_TCRIT] = m.critical_tearing if m.critical_tearing is not None else math.inf
+    return row
 
 
 @njit(cache=True)
@@ -50,12 +83,6 @@ def flow_stress(eqps, sy, A, n, eL):
     if eqps <= eL or A == 0.0:
         return sy
     return sy + A * (eqps - eL) ** n
-
-
-@njit(cache=True)
-def mean_stress(sxx, syy, szz, sxy):
-    """σ_m = tr σ / 3 [Pa] (tension positive)."""
-    return (sxx + syy + szz) / 3.0
 
 
 @njit(cache=True)
@@ -219,6 +246,46 @@ def elastic_energy_density(sxx, syy, szz, sxy, lam, G):
 
 
 @njit(cache=True)
-def eos_pressure(rho, rho0, K):
-    """Linear equation of state ``p = K (ρ/ρ0 − 1)`` [Pa], compression positive."""
-    return K * (rho / rho0 - 1.0)
+def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, mats, m,
+                    plastic, tearing, failure):
+    """One material point through one increment: the sequence both engines run.
+
+    Input: the stress at the start [Pa], the strain increment ``(Δεxx, Δεyy, Δεxy)`` and spin
+    increment ``wdt`` (:func:`strain_increment`, after any B-bar correction), the state ε̄p, T
+    and the failed flag, the material table ``mats`` and the row ``m``; switches ``plastic``
+    (radial return for a plastic row, else Hooke), ``tearing`` (integrate T) and ``failure``
+    (T ≥ T_crit fails the point).
+
+    1. :func:`rotate_stress` (Jaumann, Hughes–Winget);
+    2. failed point: :func:`failed_update` (compressive pressure only); else plastic:
+       :func:`radial_return`; else :func:`elastic_update`;
+    3. ``tearing``: T += :func:`tearing_increment` at the returned stress;
+    4. ``failure`` and T ≥ T_crit: the point fails now — the stress becomes
+       ``failed_update`` of it with no further strain, and the elastic energy density that
+       this releases, ``e(σ) − e(σ_failed)`` (:func:`elastic_energy_density`), is returned.
+
+    Returns ``(σxx, σyy, σzz, σxy, ε̄p, Δε̄p, Δw_p, T, failed, Δe_release)`` with Δw_p the
+    plastic work per volume of the increment [J/m³] and Δe_release the released energy [J/m³].
+    """
+    lam = mats[m, M_LAM]
+    G = mats[m, M_G]
+    sxx, syy, szz, sxy = rotate_stress(sxx, syy, szz, sxy, wdt)
+    deq = 0.0
+    dwp = 0.0
+    rel = 0.0
+    if failed:
+        sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+    elif plastic and mats[m, M_PLASTIC] > 0.0:
+        sxx, syy, szz, sxy, eqps, deq, dwp = radial_return(
+            sxx, syy, szz, sxy, dexx, deyy, dexy, eqps, lam, G, mats[m, M_SY], mats[m, M_A],
+            mats[m, M_N], mats[m, M_EL])
+        if tearing:
+            T += tearing_increment(sxx, syy, szz, sxy, deq, mats[m, M_MTEAR])
+            if failure and T >= mats[m, M_TCRIT]:
+                failed = True  # loss of cohesion: only compressive pressure remains
+                e0 = elastic_energy_density(sxx, syy, szz, sxy, lam, G)
+                sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, 0.0, 0.0, 0.0, lam, G)
+                rel = e0 - elastic_energy_density(sxx, syy, szz, sxy, lam, G)
+    else:
+        sxx, syy, szz, sxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+    return sxx, syy, szz, sxy, eqps, deq, dwp, T, failed, rel
