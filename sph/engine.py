@@ -32,15 +32,12 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from cutting.laws import M_C, M_RHO, N_MAT_COLS, material_row
 from cutting.results import balance_error
 
 from . import physics as ph
+from .effects import PHASES, TABLE
 from .neighbors import NeighbourList
-
-KNOWN_EFFECTS = ("plasticity", "failure", "artificial_viscosity", "conservative_smoothing",
-                 "artificial_stress", "kernel_correction", "friction", "elastic_tool",
-                 "mass_scaling")
-
 
 @dataclass
 class Body:
@@ -83,21 +80,6 @@ def auto_threads(n: int) -> int:
     return max(1, min(cap, n // 8000))
 
 
-def material_row(m) -> np.ndarray:
-    """One row of the material table read by the kernels (see physics.M_*)."""
-    row = np.zeros(ph.N_MAT_COLS)
-    row[ph.M_LAM] = m.lame_lambda
-    row[ph.M_G] = m.shear_modulus
-    row[ph.M_K] = m.bulk_modulus
-    if m.plastic:
-        row[ph.M_SY], row[ph.M_A], row[ph.M_N], row[ph.M_EL] = m.flow_params()
-        row[ph.M_PLASTIC] = 1.0
-    row[ph.M_MTEAR] = m.tearing_exponent
-    row[ph.M_TCRIT] = m.critical_tearing if m.critical_tearing is not None else math.inf
-    row[ph.M_C] = m.wave_speed
-    return row
-
-
 class Simulation:
     """Particles of all bodies, the effects switched on and the step that advances them.
 
@@ -110,10 +92,6 @@ class Simulation:
     def __init__(self, bodies, effects: dict, *, cfl=0.3, h_over_dx=1.3, tool_geometry=None,
                  tool_body=None, work_body=None, contact_penalty=1.0, friction=0.0,
                  fext=None, skin_factor=0.3, threads=None):
-        unknown = set(effects) - set(KNOWN_EFFECTS)
-        if unknown:
-            raise ValueError(f"the SPH engine has no effect(s) {sorted(unknown)} "
-                             f"(known: {', '.join(KNOWN_EFFECTS)})")
         self.effects = {k: dict(v) for k, v in effects.items()}
         self.cfl = float(cfl)
         self.h_over_dx = float(h_over_dx)
@@ -124,7 +102,12 @@ class Simulation:
             if b.material not in mats:
                 mats.append(b.material)
         self.materials = mats
-        self.mats = np.array([material_row(m) for m in mats])
+        self.tool_geometry = tool_geometry
+        self.work = names.index(work_body) if work_body is not None else -1
+        self.tool = names.index(tool_body) if tool_body is not None else -1
+        self.friction = float(friction)
+        # the effect table decides what is allocated, booked, checkpointed and called
+        self.table = TABLE.select(self.effects, self)
         cat = np.concatenate
         self.x = cat([b.x for b in bodies]).copy()
         self.X = self.x.copy()
@@ -133,73 +116,40 @@ class Simulation:
         self.h = self.h_over_dx * self.spacing
         self.body = cat([np.full(len(b.x), k, np.int32) for k, b in enumerate(bodies)])
         self.mat_id = cat([np.full(len(b.x), mats.index(b.material), np.int32) for b in bodies])
-        rho0 = np.array([m.density for m in mats])[self.mat_id]
-        self.rho = rho0.copy()
-        self.mass = rho0 * self.spacing**2
-        f = float(self.effects["mass_scaling"]["factor"]) if "mass_scaling" in effects else 1.0
-        self.mass_factor = f
-        self.minert = f * self.mass
-        self.c = self.mats[self.mat_id, ph.M_C] / math.sqrt(f)
         self.sig = cat([b.sigma for b in bodies]).copy()
         self.fix = cat([b.fix for b in bodies]).astype(np.int8)
         self.vfix = cat([b.vfix for b in bodies]).copy()
         self.load_mask = cat([b.load for b in bodies])
         n = self.n = len(self.x)
-        self.L = np.zeros((n, 4))
-        self.vol = self.mass / self.rho
-        self.A = np.zeros((n, 4))
-        self.force = np.zeros((n, 2))
-        self.reaction = np.zeros((n, 2))
         self.fext = None if fext is None else np.asarray(fext, float).reshape(n, 2).copy()
-        self.ext_w = np.zeros(n)
-        self.other_w = np.zeros(n)
-        on = self.effects.__contains__
-        plastic = on("plasticity")
-        self.eqps = np.zeros(n) if plastic else None
-        self.wp = np.zeros(n) if plastic else None
-        self.T = np.zeros(n) if on("failure") else None
-        self.failed = np.zeros(n, np.uint8) if on("failure") else None
-        self.C = np.zeros((n, 4)) if on("kernel_correction") else None
-        cs = on("conservative_smoothing")
-        self.S = np.zeros(n) if cs else None
-        self.cs_coef = float(self.effects["conservative_smoothing"]["coefficient"]) if cs else 0.0
-        self._v2 = np.zeros((n, 2)) if cs else None
-        self._sig2 = np.zeros((n, 4)) if cs else None
-        self._dsig = np.zeros((n, 4)) if cs else None
-        self.av = (np.array([self.effects["artificial_viscosity"]["alpha"],
-                             self.effects["artificial_viscosity"]["beta"]])
-                   if on("artificial_viscosity") else None)
-        self.visc_w = np.zeros(n) if (self.av is not None or cs) else None
-        if on("artificial_stress"):
-            p = self.effects["artificial_stress"]
-            self.R = np.zeros((n, 3))
-            self.as_eps, self.as_n = float(p["epsilon"]), float(p["exponent"])
-        else:
-            self.R, self.as_eps, self.as_n = None, 0.0, 1.0
-        # contact with the tool
-        self.tool_geometry = tool_geometry
-        self.work = names.index(work_body) if work_body is not None else -1
-        self.tool = names.index(tool_body) if tool_body is not None else -1
-        self.mu = float(friction) if on("friction") and tool_geometry is not None else None
+        # effect constants (set by the rows' set-up); the values of effects that are off
+        self.av, self.mu, self.cs_coef, self.as_eps, self.as_n = None, None, 0.0, 0.0, 1.0
+        self.mass_factor = 1.0
+        TABLE.allocate(self.table, self, {"n": n})
+        self.table.setup(self, self.effects)
+        f = self.mass_factor
+        self.mats = np.array([material_row(m) for m in mats]).reshape(-1, N_MAT_COLS)
+        rho0 = self.mats[self.mat_id, M_RHO]
+        self.rho = rho0.copy()
+        self.mass = rho0 * self.spacing**2
+        self.minert = f * self.mass
+        self.c = self.mats[self.mat_id, M_C] / math.sqrt(f)
+        self.vol = self.mass / self.rho
         if tool_geometry is not None:
+            tool_mat = self.bodies[self.tool].material if self.tool >= 0 else None
             wmat = self.bodies[self.work].material
             mod = wmat.p_wave_modulus
-            if self.tool >= 0:
-                mod = min(mod, self.bodies[self.tool].material.p_wave_modulus)
+            if tool_mat is not None:
+                mod = min(mod, tool_mat.p_wave_modulus)
             self.k_contact = float(contact_penalty) * mod
-            self.fc = np.zeros((n, 2))
-            self.cpt = np.zeros((n, 2))
-            self.pen = np.zeros(n)
-            self.wsum = np.zeros(n) if self.tool >= 0 else None
-            self.fric_w = np.zeros(n)
             pts = tool_geometry[6:].reshape(-1, 2)
             r = 2.0 * float(self.spacing.max())
             self.tool_box = np.array([pts[:, 0].min() - r, pts[:, 0].max() + r,
                                       pts[:, 1].min() - r, pts[:, 1].max() + r])
         else:
             self.k_contact = 0.0
-            self.fc = self.cpt = self.pen = self.wsum = self.fric_w = None
-        self.kernels = self._kernel_names()
+        self.kernels = self.table.kernels(self)
+        self._hooks = {p: self.table.hooks(p) for p in PHASES}
         self.threads = int(threads) if threads else auto_threads(n)
         numba.set_num_threads(self.threads)
         # neighbours, time step
@@ -214,42 +164,14 @@ class Simulation:
         self.E0 = self.kinetic_energy() + self.elastic_energy()
         self._dt_prev = None
 
-    # -- composition --------------------------------------------------------------------------
-    def _kernel_names(self) -> list[str]:
-        on = self.effects.__contains__
-        k = ["neighbour_search", "velocity_gradient", "continuity", "jaumann_rotation"]
-        if on("kernel_correction"):
-            k.append("kernel_correction")
-        if on("plasticity"):
-            k.append("radial_return")
-            if any(not m.plastic for m in self.materials):
-                k.append("hooke_update")
-        else:
-            k.append("hooke_update")
-        if on("failure"):
-            k.append("tearing_failure")
-        k.append("internal_force")
-        if on("artificial_viscosity"):
-            k.append("monaghan_viscosity")
-        if on("artificial_stress"):
-            k.append("monaghan_artificial_stress")
-        if self.tool_geometry is not None:
-            k.append("body_contact" if self.tool >= 0 else "rigid_contact")
-            if self.mu is not None:
-                k.append("coulomb_friction")
-        if on("conservative_smoothing"):
-            k.append("conservative_smoothing")
-        if on("mass_scaling"):
-            k.append("mass_scaling")
-        k += ["kick", "drift"]
-        return k
-
     def stable_dt(self, vmax: float) -> float:
         """CFL step over all bodies: CFL · min h / (c + |v|max)."""
         return self.cfl * float(np.min(self._hc[:, 0] / (self._hc[:, 1] + vmax)))
 
     # -- the step -------------------------------------------------------------------------------
     def _compute_forces(self, dt, first=False):
+        """Velocity gradient, stress update, internal force and the rows' phases (``first``:
+        at t = 0, no stress increment and no smoothing)."""
         nl = self.nl
         np.divide(self.mass, self.rho, out=self.vol)
         ph.velocity_gradient(self.x, self.v, self.vol, self.h, nl.nbr, nl.nn, self.L, self.C,
@@ -257,29 +179,15 @@ class Simulation:
         ph.update_stress(self.L, 0.0 if first else dt, self.rho, self.mass, self.sig,
                          self.mat_id, self.mats, self.eqps, self.wp, self.T, self.failed,
                          self.other_w, self._dsig)
-        if self.S is not None and not first:
-            ph.conservative_smoothing(self.x, self.v, self.vol, self.minert, self.h,
-                                      self.sig, self._dsig, self.S, nl.nbr, nl.nn, self.cs_coef,
-                                      self.failed, self.mat_id, self.mats, self._v2, self._sig2,
-                                      self.visc_w, self.other_w)
-            self.v, self._v2 = self._v2, self.v
-            self.sig, self._sig2 = self._sig2, self.sig
+        for hook in self._hooks["smoothing"]:
+            hook(self, 0.0 if first else dt)
         ph.stress_matrix(self.sig, self.rho, self.C, self.A, self.R, self.as_eps)
         ph.internal_force(self.x, self.v, self.vol, self.mass, self.minert, self.rho, self.h,
                           self.c, self.A, nl.nbr, nl.nn, self.force, self.av, self.visc_w, self.R,
                           self.as_n, 1.0 / self.h_over_dx, self.other_w, dt)
-        if self.tool_geometry is not None:
-            if self.tool < 0:
-                ph.rigid_contact(self.x, self.v, self.spacing, self.minert, self.body, self.work,
-                                 self.tool_geometry, self.tool_box, self.k_contact, self.mu, dt,
-                                 self.force, self.fc, self.cpt, self.pen, self.fric_w)
-            else:
-                ph.body_contact(self.x, self.v, self.X, self.spacing, self.h, self.minert,
-                                self.body, self.work, self.tool, nl.xnbr, nl.xnn,
-                                self.tool_geometry, self.k_contact, self.mu, dt, self.force,
-                                self.fc, self.cpt, self.pen, self.wsum, self.fric_w)
-                ph.body_contact_reaction(self.x, self.h, self.body, self.tool, nl.xnbr, nl.xnn,
-                                         self.fc, self.wsum, self.force)
+        for phase in ("contact", "forces"):
+            for hook in self._hooks[phase]:
+                hook(self, dt)
 
     def step(self):
         """Advance one leapfrog step."""
@@ -310,19 +218,16 @@ class Simulation:
         return float(ph.elastic_energy(self.sig, self.mat_id, self.mats, self.mass / self.rho))
 
     def energies(self) -> dict:
-        """Energy terms [J/m] of the result format; external work includes the initial
-        kinetic and elastic energy (the work that set the initial state up)."""
-        s = np.sum
-        out = {
-            "external_work": self.E0 + float(s(self.ext_w)),
-            "kinetic": self.kinetic_energy(),
-            "elastic": self.elastic_energy(),
-            "plastic": float(s(self.wp)) if self.wp is not None else 0.0,
-            "friction": float(s(self.fric_w)) if self.fric_w is not None else 0.0,
-            "viscous": float(s(self.visc_w)) if self.visc_w is not None else 0.0,
-            "other": float(s(self.other_w)) + (0.5 * self.k_contact * float(s(self.pen**2))
-                                                if self.pen is not None else 0.0),
-        }
+        """Energy terms [J/m] of the result format, each the sum of what the effect table's
+        rows book under it; external work includes the initial kinetic and elastic energy
+        (the work that set the initial state up)."""
+        out = self.table.energies(self, ("external_work", "plastic", "friction", "viscous",
+                                         "other"))
+        out["external_work"] += self.E0
+        out["kinetic"] = self.kinetic_energy()
+        out["elastic"] = self.elastic_energy()
+        out = {k: out[k] for k in ("external_work", "kinetic", "elastic", "plastic", "friction",
+                                   "viscous", "other")}
         out["balance_error"] = balance_error(out["external_work"], out)
         return out
 
@@ -338,7 +243,7 @@ class Simulation:
         if self.tool >= 0:
             m = self.load_mask
             return self.x[m], -self.reaction[m]
-        if self.fc is None:
+        if self.tool_geometry is None:
             return np.zeros((0, 2)), np.zeros((0, 2))
         m = self.pen > 0.0
         return self.cpt[m], -self.fc[m]
@@ -351,20 +256,15 @@ class Simulation:
                     and np.isfinite(self.sig).all())
 
     # -- checkpoint ------------------------------------------------------------------------------
-    _STATE = ("x", "v", "rho", "sig", "force", "reaction", "ext_w", "other_w", "eqps", "wp", "T",
-              "failed", "visc_w", "fric_w", "pen", "fc", "cpt", "wsum", "C", "S", "R", "A", "L",
-              "vfix")
-
     def state_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in self._STATE if getattr(self, k) is not None}
+        d = {k: getattr(self, k) for k in self.table.checkpoint()}
         d.update(t=self.t, steps=self.steps, dt=self.dt, E0=self.E0,
                  dt_prev=-1.0 if self._dt_prev is None else self._dt_prev)
         return d
 
     def load_state(self, d):
-        for k in self._STATE:
-            if k in d and getattr(self, k) is not None:
-                getattr(self, k)[...] = d[k]
+        for k in self.table.checkpoint():
+            getattr(self, k)[...] = d[k]
         self.t = float(d["t"])
         self.steps = int(d["steps"])
         self.dt = float(d["dt"])

@@ -9,9 +9,11 @@ when the effect is off), ``g̃ = C_i g``.
   with ``kernel_correction`` first ``C_i = B_i^{-T}``, ``B_i = Σ_j V_j (x_j − x_i) ⊗ g``
   (Bonet & Lok 1999), so that L is exact for linear velocity fields; with
   ``conservative_smoothing`` also the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included).
-* :func:`update_stress` — continuity ``ρ̇ = −ρ tr L``; Jaumann rotation (Hughes–Winget) and
-  Hooke / J2 radial return / tearing / the failed-point law from :mod:`cutting.laws` (called,
-  never copied): a failed particle keeps only a compressive mean stress; Monaghan's artificial stress tensor
+* :func:`update_stress` — continuity ``ρ̇ = −ρ tr L`` and the one material update of
+  :mod:`cutting.laws` (:func:`~cutting.laws.material_update`: Jaumann rotation, Hooke / J2
+  radial return / tearing / the failed-point law, called, never copied): a failed particle
+  keeps only a compressive mean stress.
+* :func:`stress_matrix` — ``A = σ C`` and Monaghan's artificial stress tensor
   ``R_i = −ε σ'_i / ρ_i²`` on the tensile principal stresses (Monaghan 2000; Gray, Monaghan &
   Swift 2001).
 * :func:`internal_force` — momentum (Bonet–Lok variational form, conserving linear and angular
@@ -54,21 +56,15 @@ import math
 from numba import njit, prange
 
 from cutting.laws import (
+    M_G,
+    M_LAM,
     elastic_energy_density,
-    elastic_update,
-    failed_update,
-    radial_return,
-    rotate_stress,
+    material_update,
     strain_increment,
-    tearing_increment,
 )
 from cutting.tool import signed_distance
 
-from .kernel import grad_factor, w_cubic
-
-# columns of the material table ``mats`` (one row per material)
-M_LAM, M_G, M_K, M_SY, M_A, M_N, M_EL, M_MTEAR, M_TCRIT, M_PLASTIC, M_C = range(11)
-N_MAT_COLS = 11
+from .smoothing_kernel import grad_factor, w_cubic
 
 
 @njit(cache=True, parallel=True)
@@ -164,43 +160,40 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
 
 @njit(cache=True, parallel=True)
 def update_stress(L, dt, rho, mass, sig, mat_id, mats, eqps, wp, T, failed, other_w, dsig):
-    """Continuity, Jaumann rotation and the constitutive update of every particle.
+    """Continuity ``ρ ← ρ (1 − tr Δε)`` and :func:`cutting.laws.material_update` (rotation,
+    failed-point law / radial return / Hooke, tearing, failure now) of every particle.
 
-    ``eqps``/``wp`` (plasticity), ``T``/``failed`` (failure) and ``R`` (artificial stress) are
-    None when their effect is off: the compiled kernel then has no such branch. ``dsig``
-    (conservative smoothing, else None) receives the stress increment of the step.
+    ``eqps``/``wp`` (plasticity) and ``T``/``failed`` (failure) are None when their effect is
+    off: the compiled kernel then has no such branch. Plastic work goes to ``wp``, the elastic
+    energy released by a particle failing to ``other_w`` [J/m]. ``dsig`` (conservative
+    smoothing, else None) receives the stress increment of the step.
     """
     n = L.shape[0]
+    plastic = eqps is not None
+    tearing = T is not None and failed is not None
     for i in prange(n):
         mt = mat_id[i]
-        lam = mats[mt, M_LAM]
-        G = mats[mt, M_G]
         dexx, deyy, dexy, wdt = strain_increment(L[i, 0], L[i, 1], L[i, 2], L[i, 3], dt)
         rho[i] = rho[i] * (1.0 - (dexx + deyy))
-        sxx, syy, szz, sxy = rotate_stress(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], wdt)
-        done = False
-        if failed is not None:
-            if failed[i] != 0:
-                sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
-                done = True
-        if not done:
-            if eqps is not None and mats[mt, M_PLASTIC] > 0.0:
-                sxx, syy, szz, sxy, eq, deq, dwp = radial_return(
-                    sxx, syy, szz, sxy, dexx, deyy, dexy, eqps[i], lam, G, mats[mt, M_SY],
-                    mats[mt, M_A], mats[mt, M_N], mats[mt, M_EL])
-                eqps[i] = eq
-                wp[i] += dwp * mass[i] / rho[i]
-                if T is not None and failed is not None:
-                    T[i] += tearing_increment(sxx, syy, szz, sxy, deq, mats[mt, M_MTEAR])
-                    if T[i] >= mats[mt, M_TCRIT]:
-                        failed[i] = 1  # loss of cohesion: only compressive pressure remains
-                        e0 = elastic_energy_density(sxx, syy, szz, sxy, lam, G)
-                        sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, 0.0, 0.0, 0.0,
-                                                           lam, G)
-                        e1 = elastic_energy_density(sxx, syy, szz, sxy, lam, G)
-                        other_w[i] += (e0 - e1) * mass[i] / rho[i]
-            else:
-                sxx, syy, szz, sxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+        eq = 0.0
+        if plastic:
+            eq = eqps[i]
+        Ti = 0.0
+        fi = False
+        if tearing:
+            Ti = T[i]
+            fi = failed[i] != 0
+        sxx, syy, szz, sxy, eq, deq, dwp, Ti, fi, rel = material_update(
+            sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], dexx, deyy, dexy, wdt, eq, Ti, fi,
+            mats, mt, plastic, tearing, tearing)
+        vol = mass[i] / rho[i]
+        if plastic:
+            eqps[i] = eq
+            wp[i] += dwp * vol
+        if tearing:
+            T[i] = Ti
+            failed[i] = 1 if fi else 0
+            other_w[i] += rel * vol
         if dsig is not None:
             dsig[i, 0] = sxx - sig[i, 0]
             dsig[i, 1] = syy - sig[i, 1]

@@ -1,0 +1,130 @@
+r"""The SPH engine's effect table: one row per effect (:mod:`cutting.effect_table`).
+
+:class:`~sph.engine.Simulation` allocates, checkpoints, books energies and names its kernels from
+the rows of the effects a scene switches on; nothing about an effect is written in the engine.
+The fused particle kernels of :mod:`sph.physics` receive ``None`` for the arrays of the rows that
+are off and numba compiles them with those branches pruned.
+
+Phases of the step at which rows attach functions (``hooks``), in step order:
+``smoothing`` (after the stress update, before the stress matrix: conservative smoothing),
+``contact`` (after the internal force: tool contact), ``forces`` (after contact: any further
+force on the particles, added to ``sim.force``). Array sizes: ``"n"`` particles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cutting.effect_table import EffectTable, Row
+
+from . import physics as ph
+
+#: the step's compiled phases, in order (``Simulation.kernels`` lists those switched on)
+ORDER = ("neighbour_search", "velocity_gradient", "continuity", "jaumann_rotation",
+         "kernel_correction", "radial_return", "hooke_update", "tearing_failure",
+         "internal_force", "monaghan_viscosity", "monaghan_artificial_stress", "body_contact",
+         "rigid_contact", "coulomb_friction", "conservative_smoothing", "mass_scaling", "kick",
+         "drift")
+PHASES = ("smoothing", "contact", "forces")
+F8, U1 = np.float64, np.uint8
+
+
+def _core_kernels(sim):
+    k = ["neighbour_search", "velocity_gradient", "continuity", "jaumann_rotation",
+         "internal_force", "kick", "drift"]
+    if "plasticity" not in sim.effects or any(not m.plastic for m in sim.materials):
+        k.append("hooke_update")
+    return tuple(k)
+
+
+def _setup_viscosity(sim, p):
+    sim.av = np.array([p["alpha"], p["beta"]])
+
+
+def _setup_stress(sim, p):
+    sim.as_eps, sim.as_n = float(p["epsilon"]), float(p["exponent"])
+
+
+def _setup_smoothing(sim, p):
+    sim.cs_coef = float(p["coefficient"])
+
+
+def _setup_mass_scaling(sim, p):
+    sim.mass_factor = float(p["factor"])
+
+
+def _smooth(sim, dt):
+    """Wen–Hicks–Swegle smoothing of velocity and of the step's stress increment."""
+    if dt == 0.0:
+        return
+    nl = sim.nl
+    ph.conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig, sim._dsig, sim.S,
+                              nl.nbr, nl.nn, sim.cs_coef, sim.failed, sim.mat_id, sim.mats,
+                              sim._v2, sim._sig2, sim.visc_w, sim.other_w)
+    sim.v, sim._v2 = sim._v2, sim.v
+    sim.sig, sim._sig2 = sim._sig2, sim.sig
+
+
+def _contact(sim, dt):
+    """Penalty contact (and Coulomb friction) of the workpiece on the tool."""
+    if sim.tool < 0:
+        ph.rigid_contact(sim.x, sim.v, sim.spacing, sim.minert, sim.body, sim.work,
+                         sim.tool_geometry, sim.tool_box, sim.k_contact, sim.mu, dt, sim.force,
+                         sim.fc, sim.cpt, sim.pen, sim.fric_w)
+    else:
+        nl = sim.nl
+        ph.body_contact(sim.x, sim.v, sim.X, sim.spacing, sim.h, sim.minert, sim.body, sim.work,
+                        sim.tool, nl.xnbr, nl.xnn, sim.tool_geometry, sim.k_contact, sim.mu, dt,
+                        sim.force, sim.fc, sim.cpt, sim.pen, sim.wsum, sim.fric_w)
+        ph.body_contact_reaction(sim.x, sim.h, sim.body, sim.tool, nl.xnbr, nl.xnn, sim.fc,
+                                 sim.wsum, sim.force)
+
+
+def _setup_friction(sim, p):
+    sim.mu = float(sim.friction)
+
+
+def _has_tool(sim):
+    return sim.tool_geometry is not None
+
+
+TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
+    Row(None, arrays={"L": (("n", 4), F8), "A": (("n", 4), F8), "force": (("n", 2), F8),
+                      "reaction": (("n", 2), F8), "ext_w": (("n",), F8),
+                      "other_w": (("n",), F8)},
+        kernels=_core_kernels,
+        checkpoint=("x", "v", "rho", "sig", "force", "reaction", "ext_w", "other_w", "A", "L",
+                    "vfix"),
+        energies={"external_work": "ext_w", "other": "other_w"}),
+    Row("plasticity", arrays={"eqps": (("n",), F8), "wp": (("n",), F8)},
+        kernels=("radial_return",), checkpoint=("eqps", "wp"), energies={"plastic": "wp"}),
+    Row("failure", arrays={"T": (("n",), F8), "failed": (("n",), U1)},
+        kernels=("tearing_failure",), checkpoint=("T", "failed")),
+    Row("kernel_correction", arrays={"C": (("n", 4), F8)}, kernels=("kernel_correction",),
+        checkpoint=("C",)),
+    Row("artificial_viscosity", arrays={"visc_w": (("n",), F8)}, params=("alpha", "beta"),
+        kernels=("monaghan_viscosity",), checkpoint=("visc_w",), energies={"viscous": "visc_w"},
+        setup=_setup_viscosity),
+    Row("artificial_stress", arrays={"R": (("n", 3), F8)}, params=("epsilon", "exponent"),
+        kernels=("monaghan_artificial_stress",), checkpoint=("R",), setup=_setup_stress),
+    Row("conservative_smoothing",
+        arrays={"S": (("n",), F8), "visc_w": (("n",), F8), "_v2": (("n", 2), F8),
+                "_sig2": (("n", 4), F8), "_dsig": (("n", 4), F8)},
+        params=("coefficient",), kernels=("conservative_smoothing",), checkpoint=("S", "visc_w"),
+        energies={"viscous": "visc_w"}, hooks={"smoothing": _smooth}, setup=_setup_smoothing),
+    Row("mass_scaling", params=("factor",), kernels=("mass_scaling",),
+        setup=_setup_mass_scaling),
+    Row(None, when=_has_tool,
+        arrays={"fc": (("n", 2), F8), "cpt": (("n", 2), F8), "pen": (("n",), F8)},
+        kernels=lambda sim: ("body_contact",) if sim.tool >= 0 else ("rigid_contact",),
+        checkpoint=("pen", "fc", "cpt"),
+        energies={"other": lambda sim: 0.5 * sim.k_contact * float(np.sum(sim.pen ** 2))},
+        hooks={"contact": _contact}),
+    Row(None, when=lambda sim: _has_tool(sim) and sim.tool >= 0,
+        arrays={"wsum": (("n",), F8)}, checkpoint=("wsum",)),
+    # the elastic tool is a body of particles, set up by sph.builder; nothing to add here
+    Row("elastic_tool"),
+    Row("friction", when=_has_tool, arrays={"fric_w": (("n",), F8)},
+        kernels=("coulomb_friction",), checkpoint=("fric_w",), energies={"friction": "fric_w"},
+        setup=_setup_friction),
+])
