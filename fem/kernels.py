@@ -28,28 +28,68 @@ compression), with dissipation ``σ_v θ̄ ≥ 0`` per unit volume.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
 from cutting.laws import (
+    M_C,
+    M_G,
+    M_LAM,
+    M_PLASTIC,
+    M_RHO,
+    M_TCRIT,
     elastic_energy_density,
-    elastic_update,
-    failed_update,
-    radial_return,
-    rotate_stress,
+    material_update,
     strain_increment,
-    tearing_increment,
 )
 
-# material table columns (one row per material; see model.material_row)
-M_RHO, M_LAM, M_G, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_C, M_M, M_TCRIT = range(11)
-N_MAT_COLS = 11
+#: the cell arrays the stress update reads: ``L`` (nc, nq, 5), ``wq`` (nq,) weights,
+#: ``mat_id`` (nc,), ``mats`` the material table (:func:`cutting.laws.material_row`),
+#: ``alive`` (nc,) bool, ``ell`` (nc,) characteristic length [m], ``dead_now`` (nc,) bool out
+Cells = namedtuple("Cells", "L wq mat_id mats alive ell dead_now")
+#: the quadrature-point state: ``sig`` (nc, nq, 4), ``eqps``, ``T`` (nc, nq), ``failed``
+#: (nc, nq) bool — size 0 when their effect is off — and ``sig_force`` (nc, nq*4) out
+Points = namedtuple("Points", "sig eqps T failed sig_force")
 
-# corner loop (counter-clockwise in the reference square) and, per corner, the two edges
-# (from, to) that span the Jacobian there: J = [x_b − x_a, x_d − x_c]
-_CORNERS = np.array([[0, 1, 0, 2], [0, 1, 1, 3], [2, 3, 0, 2], [2, 3, 1, 3]], dtype=np.int64)
-_CORNER_NODE = np.array([0, 1, 2, 3], dtype=np.int64)
+#: element-deletion criteria (``STRESS_PARAMS.delete``)
+DELETE_NONE, DELETE_EQPS, DELETE_TEARING = 0, 1, 2
+#: switches and constants of the stress update, filled from the effect table (fem.effects)
+STRESS_PARAMS = np.dtype([
+    ("dt", "f8"),           # time step of the increment [s]
+    ("bbar", "?"),          # mean-dilatation (B-bar) volumetric strain
+    ("plastic", "?"),       # radial return on plastic materials (effect plasticity)
+    ("tearing", "?"),       # integrate the tearing parameter T
+    ("failure", "?"),       # T ≥ T_crit: the point fails (effect failure)
+    ("b1", "f8"),           # linear bulk-viscosity coefficient (0: off)
+    ("b2", "f8"),           # quadratic bulk-viscosity coefficient
+    ("delete", "i8"),       # DELETE_NONE | DELETE_EQPS | DELETE_TEARING (effect element_deletion)
+    ("critical", "f8"),     # cell-mean criterion at which a cell dies (≤ 0: the material's T_crit)
+])
+#: what the stress update accumulates per unit width [J/m] (``dt_min``: CFL scale [s])
+ACCUMULATORS = np.dtype([
+    ("plastic", "f8"),      # plastic work, running sum
+    ("viscous", "f8"),      # bulk-viscosity dissipation, running sum
+    ("elastic", "f8"),      # elastic energy of the live cells now
+    ("elastic_dead", "f8"), # elastic energy of cells deleted since the last read (then reset)
+    ("internal", "f8"),     # internal work ∫σ:dε, running sum (diagnostic)
+    ("released", "f8"),     # elastic energy released by points failing, running sum
+    ("dt_min", "f8"),       # min ℓ/c (√(1+ξ²) − ξ) over live cells, for the next step
+])
+
+
+def record(dtype, n: int | None = None):
+    """A zeroed record of ``dtype`` with attribute access (``n``: an array of n records, as
+    the accumulators are passed, so the kernel can write them)."""
+    arr = np.zeros(1 if n is None else n, dtype).view(np.recarray)
+    return arr[0] if n is None else arr
+
+
+#: an inverted cell found by :func:`inspect_cells` (``hmin``: the CFL scale min ℓ/c [s])
+DISTORTION = np.dtype([("cell", "i8"), ("corner", "i8"), ("j00", "f8"), ("j01", "f8"),
+                       ("j10", "f8"), ("j11", "f8"), ("det", "f8"), ("cx", "f8"),
+                       ("cy", "f8"), ("hmin", "f8")])
 
 
 @njit(cache=True)
@@ -58,11 +98,12 @@ def inspect_cells(x, cells, alive, sign0, mat_id, mats, ell, area, out_bad):
 
     For every live cell: the Jacobian at its four corners (``J = ∂x/∂ξ`` of the bilinear map,
     ``sign0`` the orientation at t = 0); a corner with ``sign0 · det J ≤ 0`` (or not finite)
-    means the cell has turned inside out. The first such cell is written to ``out_bad`` as
-    ``[cell, corner, J00, J01, J10, J11, det J, cx, cy]`` and the function returns its index;
-    else −1. Also fills the area and the characteristic length ``ℓ = A / max(diagonal)`` and
-    returns the CFL-limiting ``min ℓ / c`` through ``out_bad[9]``.
+    means the cell has turned inside out. The first such cell is written to ``out_bad[0]``
+    (a :data:`DISTORTION` record: cell, corner, J, oriented det J, centroid) and the function
+    returns its index; else −1. Also fills the area and the characteristic length
+    ``ℓ = A / max(diagonal)`` and returns the CFL-limiting ``min ℓ / c`` as ``out_bad[0].hmin``.
     """
+    rec = out_bad[0]
     nc = cells.shape[0]
     bad = -1
     hmin = np.inf
@@ -95,15 +136,15 @@ def inspect_cells(x, cells, alive, sign0, mat_id, mats, ell, area, out_bad):
             if not (sign0[c] * det > 0.0):
                 if bad < 0:
                     bad = c
-                    out_bad[0] = c
-                    out_bad[1] = k
-                    out_bad[2] = a00
-                    out_bad[3] = a01
-                    out_bad[4] = a10
-                    out_bad[5] = a11
-                    out_bad[6] = sign0[c] * det  # oriented: ≤ 0 when inverted
-                    out_bad[7] = 0.25 * (x0 + x1 + x2 + x3)
-                    out_bad[8] = 0.25 * (y0 + y1 + y2 + y3)
+                    rec.cell = c
+                    rec.corner = k
+                    rec.j00 = a00
+                    rec.j01 = a01
+                    rec.j10 = a10
+                    rec.j11 = a11
+                    rec.det = sign0[c] * det  # oriented: ≤ 0 when inverted
+                    rec.cx = 0.25 * (x0 + x1 + x2 + x3)
+                    rec.cy = 0.25 * (y0 + y1 + y2 + y3)
         # area of the quad (shoelace on the loop 0, 1, 3, 2)
         A = 0.5 * abs((x1 - x2) * (y3 - y0) - (x3 - x0) * (y1 - y2))
         d1 = math.sqrt((x3 - x0) ** 2 + (y3 - y0) ** 2)
@@ -114,48 +155,53 @@ def inspect_cells(x, cells, alive, sign0, mat_id, mats, ell, area, out_bad):
         h = ell[c] / mats[mat_id[c], M_C]
         if h < hmin:
             hmin = h
-    out_bad[9] = hmin
+    rec.hmin = hmin
     return bad
 
 
 @njit(cache=True)
-def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig_force,
-                  bbar, plastic, tearing, failure, b1, b2, criterion, critical, acc, dead_now):
-    """Stress update of one step on every live cell; writes the force stress ``sig_force``.
+def update_stress(cells, pts, par, acc):
+    """Stress update of one step on every live cell; writes the force stress ``pts.sig_force``.
 
-    Per quadrature point: strain and spin increments from ``L`` (:func:`strain_increment`),
-    the B-bar volumetric correction, Jaumann rotation (:func:`rotate_stress`), then the radial
-    return (:func:`radial_return`) or Hooke (:func:`elastic_update`) for elastic materials,
-    and the tearing increment (:func:`tearing_increment`). ``failure``: at T ≥ T_crit a point
-    keeps only a compressive mean stress. ``criterion`` (0 none, 1 ε̄p, 2 T): a cell whose
-    mean criterion reaches ``critical`` (≤ 0: the material's T_crit) dies now (``dead_now``
-    flag; its stress is zeroed, ``alive`` cleared).
+    ``cells`` a :data:`Cells`, ``pts`` a :data:`Points`, ``par`` a :data:`STRESS_PARAMS`
+    record, ``acc`` a one-element :data:`ACCUMULATORS` array. Per quadrature point: strain
+    and spin increments from ``L`` (:func:`strain_increment`), the B-bar volumetric
+    correction, then the one material update of :mod:`cutting.laws`
+    (:func:`~cutting.laws.material_update`: rotation, failed-point law / radial return /
+    Hooke, tearing, failure now with its released energy). ``par.delete``: a cell whose mean
+    criterion (ε̄p or T) reaches ``par.critical`` (≤ 0: the material's T_crit) dies now
+    (``dead_now`` flag; its stress is zeroed, ``alive`` cleared).
 
-    ``acc`` accumulates ``[plastic work, viscous work, elastic energy now, elastic energy of
-    cells that died now, internal work]`` per unit width [J/m]; ``acc[5]`` receives the
-    smallest ``ℓ/c · (√(1+ξ²) − ξ)`` over the live cells, ξ the bulk-viscosity damping ratio
+    ``acc`` receives the energies (see :data:`ACCUMULATORS`) and, in ``dt_min``, the smallest
+    ``ℓ/c · (√(1+ξ²) − ξ)`` over the live cells, ξ the bulk-viscosity damping ratio
     ``b₁ + b₂² ℓ max(−θ̄, 0)/c`` (PRONTO's critical step with viscosity), so the next
     step needs no separate pass over the cells.
     """
+    L, wq, mats, alive, ell = cells.L, cells.wq, cells.mats, cells.alive, cells.ell
+    sig, sig_force = pts.sig, pts.sig_force
+    dt = par.dt
+    b1 = par.b1
+    b2 = par.b2
     nc = sig.shape[0]
     nq = sig.shape[1]
+    a = acc[0]
     w_pl = 0.0
     w_visc = 0.0
     e_el = 0.0
     e_dead = 0.0
     w_int = 0.0
+    w_rel = 0.0
     dt_min = np.inf
     for c in range(nc):
-        dead_now[c] = False
+        cells.dead_now[c] = False
         if not alive[c]:
             for k in range(nq * 4):
                 sig_force[c, k] = 0.0
             continue
-        m = mat_id[c]
+        m = cells.mat_id[c]
         rho0 = mats[m, M_RHO]
         lam = mats[m, M_LAM]
         G = mats[m, M_G]
-        is_plastic = plastic and mats[m, M_PLASTIC] > 0.0
         # cell volume and mean volumetric strain rate
         vol = 0.0
         th = 0.0
@@ -170,29 +216,29 @@ def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig
         for q in range(nq):
             dexx, deyy, dexy, wdt = strain_increment(L[c, q, 0], L[c, q, 1], L[c, q, 2],
                                                      L[c, q, 3], dt)
-            if bbar:
+            if par.bbar:
                 corr = 0.5 * (th * dt - dexx - deyy)
                 dexx += corr
                 deyy += corr
-            sxx, syy, szz, sxy = rotate_stress(sig[c, q, 0], sig[c, q, 1], sig[c, q, 2],
-                                               sig[c, q, 3], wdt)
             dv = wq[q] * abs(L[c, q, 4])
-            # internal work at the mid-increment stress (trapezoid)
-            if failed[c, q]:
-                nxx, nyy, nzz, nxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
-            elif is_plastic:
-                nxx, nyy, nzz, nxy, ep, dep, dwp = radial_return(
-                    sxx, syy, szz, sxy, dexx, deyy, dexy, eqps[c, q], lam, G,
-                    mats[m, M_SY], mats[m, M_A], mats[m, M_N], mats[m, M_EL])
-                eqps[c, q] = ep
-                w_pl += dwp * dv
-                if tearing:
-                    T[c, q] += tearing_increment(nxx, nyy, nzz, nxy, dep, mats[m, M_M])
-                    if failure and T[c, q] >= mats[m, M_TCRIT]:
-                        failed[c, q] = True
-            else:
-                nxx, nyy, nzz, nxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy,
-                                                    lam, G)
+            sxx = sig[c, q, 0]
+            syy = sig[c, q, 1]
+            sxy = sig[c, q, 3]
+            ep = pts.eqps[c, q] if par.plastic else 0.0
+            Tq = pts.T[c, q] if par.tearing else 0.0
+            fq = pts.failed[c, q] if par.failure else False
+            nxx, nyy, nzz, nxy, ep, dep, dwp, Tq, fq, rel = material_update(
+                sxx, syy, sig[c, q, 2], sxy, dexx, deyy, dexy, wdt, ep, Tq, fq, mats, m,
+                par.plastic, par.tearing, par.failure)
+            if par.plastic:
+                pts.eqps[c, q] = ep
+            if par.tearing:
+                pts.T[c, q] = Tq
+            if par.failure:
+                pts.failed[c, q] = fq
+            w_pl += dwp * dv
+            w_rel += rel * dv
+            # internal work at the mid-increment stress (trapezoid; start stress unrotated)
             w_int += 0.5 * ((sxx + nxx) * dexx + (syy + nyy) * deyy
                             + 2.0 * (sxy + nxy) * dexy) * dv
             sig[c, q, 0] = nxx
@@ -201,16 +247,16 @@ def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig
             sig[c, q, 3] = nxy
             e_cell += elastic_energy_density(nxx, nyy, nzz, nxy, lam, G) * dv
             p2m += 0.5 * (nxx + nyy) * dv
-            if criterion == 1:
-                crit_sum += eqps[c, q]
-            elif criterion == 2:
-                crit_sum += T[c, q]
+            if par.delete == DELETE_EQPS:
+                crit_sum += ep
+            elif par.delete == DELETE_TEARING:
+                crit_sum += Tq
         p2m /= vol
-        if criterion > 0:
-            lim = critical if critical > 0.0 else mats[m, M_TCRIT]
-            if is_plastic and crit_sum / nq >= lim:
+        if par.delete != DELETE_NONE:
+            lim = par.critical if par.critical > 0.0 else mats[m, M_TCRIT]
+            if par.plastic and mats[m, M_PLASTIC] > 0.0 and crit_sum / nq >= lim:
                 alive[c] = False
-                dead_now[c] = True
+                cells.dead_now[c] = True
                 e_dead += e_cell
                 for q in range(nq):
                     for k in range(4):
@@ -221,12 +267,12 @@ def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig
         e_el += e_cell
         # bulk viscosity (cell pressure term, current density ρ0 V0/V ≈ ρ0 here)
         sv = 0.0
+        cw = mats[m, M_C]
         if b1 > 0.0 or b2 > 0.0:
             le = ell[c]
-            sv = rho0 * le * th * (b1 * mats[m, M_C] + b2 * b2 * le * max(-th, 0.0))
+            sv = rho0 * le * th * (b1 * cw + b2 * b2 * le * max(-th, 0.0))
             w_visc += sv * th * vol * dt
         # the CFL step of this cell for the next step (PRONTO's critical step with viscosity)
-        cw = mats[m, M_C]
         dtc = ell[c] / cw
         if b1 > 0.0 or b2 > 0.0:
             xi = b1 + b2 * b2 * ell[c] * max(-th, 0.0) / cw
@@ -235,17 +281,18 @@ def update_stress(L, wq, dt, mat_id, mats, alive, ell, sig, eqps, T, failed, sig
             dt_min = dtc
         for q in range(nq):
             s = 0.5 * (sig[c, q, 0] + sig[c, q, 1])
-            shift = (s - p2m) if bbar else 0.0
+            shift = (s - p2m) if par.bbar else 0.0
             sig_force[c, 4 * q + 0] = sig[c, q, 0] - shift + sv
             sig_force[c, 4 * q + 1] = sig[c, q, 3]
             sig_force[c, 4 * q + 2] = sig[c, q, 3]
             sig_force[c, 4 * q + 3] = sig[c, q, 1] - shift + sv
-    acc[0] += w_pl
-    acc[1] += w_visc
-    acc[2] = e_el
-    acc[3] += e_dead
-    acc[4] += w_int
-    acc[5] = dt_min
+    a.plastic += w_pl
+    a.viscous += w_visc
+    a.elastic = e_el
+    a.elastic_dead += e_dead
+    a.internal += w_int
+    a.released += w_rel
+    a.dt_min = dt_min
 
 
 @njit(cache=True)
@@ -257,11 +304,10 @@ def cell_mass_matrix(x, cells, rho_cell, out):
     for c in range(cells.shape[0]):
         for a in range(4):
             out[c, a] = 0.0
-        X = np.empty(4)
-        Y = np.empty(4)
-        for a in range(4):
-            X[a] = x[cells[c, a], 0]
-            Y[a] = x[cells[c, a], 1]
+        X0, X1, X2, X3 = (x[cells[c, 0], 0], x[cells[c, 1], 0], x[cells[c, 2], 0],
+                          x[cells[c, 3], 0])
+        Y0, Y1, Y2, Y3 = (x[cells[c, 0], 1], x[cells[c, 1], 1], x[cells[c, 2], 1],
+                          x[cells[c, 3], 1])
         for xi in pts:
             for eta in pts:
                 s = 0.5 * (xi + 1.0)
@@ -270,10 +316,10 @@ def cell_mass_matrix(x, cells, rho_cell, out):
                 N1 = s * (1 - t)
                 N2 = (1 - s) * t
                 N3 = s * t
-                dxs = -(1 - t) * X[0] + (1 - t) * X[1] - t * X[2] + t * X[3]
-                dys = -(1 - t) * Y[0] + (1 - t) * Y[1] - t * Y[2] + t * Y[3]
-                dxt = -(1 - s) * X[0] - s * X[1] + (1 - s) * X[2] + s * X[3]
-                dyt = -(1 - s) * Y[0] - s * Y[1] + (1 - s) * Y[2] + s * Y[3]
+                dxs = -(1 - t) * X0 + (1 - t) * X1 - t * X2 + t * X3
+                dys = -(1 - t) * Y0 + (1 - t) * Y1 - t * Y2 + t * Y3
+                dxt = -(1 - s) * X0 - s * X1 + (1 - s) * X2 + s * X3
+                dyt = -(1 - s) * Y0 - s * Y1 + (1 - s) * Y2 + s * Y3
                 detj = abs(dxs * dyt - dxt * dys) * 0.25  # unit square → weight ¼ per point
                 out[c, 0] += rho_cell[c] * N0 * detj
                 out[c, 1] += rho_cell[c] * N1 * detj

@@ -23,6 +23,7 @@ dolfinx index maps, and the assembled force is completed with ``scatter_reverse`
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -36,40 +37,13 @@ import dolfinx
 import ufl
 from dolfinx import fem, la
 
+from cutting.laws import M_C, M_RHO
+from cutting.results import ENERGY_TERMS, balance_error
+
 from . import kernels as K
+from .effects import TABLE
 
 QUADRATURE_DEGREE = 2  # 2×2 Gauss on the quadrilateral
-
-
-def material_row(mat, *, plastic: bool, tearing_critical: float | None = None) -> np.ndarray:
-    """One row of the kernels' material table (columns ``kernels.M_*``)."""
-    r = np.zeros(K.N_MAT_COLS)
-    r[K.M_RHO] = mat.density
-    r[K.M_LAM] = mat.lame_lambda
-    r[K.M_G] = mat.shear_modulus
-    r[K.M_C] = mat.wave_speed
-    r[K.M_M] = mat.tearing_exponent
-    if plastic and mat.plastic:
-        r[K.M_SY], r[K.M_A], r[K.M_N], r[K.M_EL] = mat.flow_params()
-        r[K.M_PLASTIC] = 1.0
-    tc = tearing_critical if tearing_critical is not None else mat.critical_tearing
-    r[K.M_TCRIT] = tc if tc is not None else np.inf
-    return r
-
-
-@dataclass
-class Options:
-    """What the model assembles (built from the scene's effects by :mod:`fem.run`)."""
-
-    plastic: bool = True
-    bbar: bool = True                   # mean-dilatation formulation (locking-free)
-    tearing: bool = False               # integrate the tearing parameter T
-    failure: bool = False               # T ≥ T_crit: only compressive pressure
-    viscosity: tuple[float, float] | None = None  # (linear b1, quadratic b2)
-    deletion: tuple[str, float] | None = None     # ("eqps"|"tearing", critical; ≤0: T_crit)
-    cfl: float = 0.5
-    friction: float = 0.0               # Coulomb μ
-    penalty: float = 1.0                # contact penalty factor (× λ+2G of the workpiece)
 
 
 @dataclass
@@ -84,6 +58,7 @@ class Energies:
     viscous: float = 0.0
     penalty: float = 0.0      # stored in the contact springs (part of 'other')
     mass_lost: float = 0.0    # kinetic + elastic energy carried away by deleted cells
+    released: float = 0.0     # elastic energy released by points failing (part of 'other')
     internal_work: float = 0.0
     initial_kinetic: float = 0.0  # the workpiece starts at the cutting speed
 
@@ -93,7 +68,7 @@ class Energies:
         return {"external_work": self.external_work + self.initial_kinetic,
                 "kinetic": self.kinetic,
                 "elastic": self.elastic, "plastic": self.plastic, "friction": self.friction,
-                "viscous": self.viscous, "other": self.penalty + self.mass_lost}
+                "viscous": self.viscous, "other": self.penalty + self.mass_lost + self.released}
 
 
 @dataclass
@@ -138,9 +113,14 @@ class ExplicitModel:
     (nc, nq) bool; ``alive`` (nc,) bool; ``mass`` (nn,) lumped mass [kg/m].
     """
 
-    def __init__(self, msh, cell_material, materials, options: Options | None = None):
+    def __init__(self, msh, cell_material, materials, effects: dict | None = None, *,
+                 cfl: float = 0.5, bbar: bool = True, friction: float = 0.0):
         self.mesh = msh
-        self.opt = options or Options()
+        self.effects = {k: dict(v) for k, v in ({"plasticity": {}} if effects is None
+                                                 else effects).items()}
+        self.cfl = float(cfl)
+        self.bbar = bool(bbar)
+        self.friction = float(friction)
         self.comm = msh.comm
         tdim = msh.topology.dim
         if msh.topology.cell_type != dolfinx.mesh.CellType.quadrilateral:
@@ -151,7 +131,7 @@ class ExplicitModel:
         self.x = msh.geometry.x
         self.nn = self.x.shape[0]
         self.mat_id = np.ascontiguousarray(cell_material, dtype=np.int64)
-        self.mats = np.ascontiguousarray(np.vstack(materials), dtype=float)
+        self.mats = np.array(np.vstack(materials), dtype=float)  # own copy: effects may scale it
 
         # -- spaces, the force form and the velocity-gradient expression (compiled once) ----
         self.V = fem.functionspace(msh, ("Lagrange", 1, (2,)))
@@ -203,26 +183,32 @@ class ExplicitModel:
         self.coeffs = {self._coeff_key: self.sig_force if self._direct else packed[self._coeff_key]}
         self.f_vec = la.vector(self.V.dofmap.index_map, self.V.dofmap.index_map_bs)
 
-        # -- state ------------------------------------------------------------------------------
-        self.v = np.zeros((self.nn, 2))
-        self.a = np.zeros((self.nn, 2))
-        self.f_int = np.zeros((self.nn, 2))
-        self.f_c = np.zeros((self.nn, 2))
-        self.ft = np.zeros((self.nn, 2))
-        self.sig = np.zeros((self.nc, self.nq, 4))
-        self.eqps = np.zeros((self.nc, self.nq))
-        self.T = np.zeros((self.nc, self.nq))
-        self.failed = np.zeros((self.nc, self.nq), dtype=bool)
+        # -- state: allocated from the effect table (fem.effects) ------------------------------
+        self.par = K.record(K.STRESS_PARAMS)   # stress-update switches, set by the rows
+        self.par.bbar = self.bbar
+        self.mu = 0.0
+        self.mass_factor = 1.0
+        self.table = TABLE.select(self.effects, self)
+        TABLE.allocate(self.table, self, {"nc": self.nc, "nq": self.nq, "nn": self.nn})
+        for name in ("eqps", "T"):  # state of effects that are off: empty, never read
+            if getattr(self, name) is None:
+                setattr(self, name, np.zeros((0, self.nq)))
+        if self.failed is None:
+            self.failed = np.zeros((0, self.nq), dtype=bool)
+        self.table.setup(self, self.effects)
+        self._force_hooks = self.table.hooks("forces")
         self.alive = np.ones(self.nc, dtype=bool)
-        self.dead_now = np.zeros(self.nc, dtype=bool)
         self.ell = np.zeros(self.nc)
         self.area = np.zeros(self.nc)
+        self.cells_rec = K.Cells(self.L, self.wq, self.mat_id, self.mats, self.alive, self.ell,
+                                 self.dead_now)
+        self.points = K.Points(self.sig, self.eqps, self.T, self.failed, self.sig_force)
         self.time = 0.0
         self.step_count = 0
         self.dt_prev = 0.0
         self.energy = Energies()
-        self._acc = np.zeros(6)
-        self._bad = np.zeros(10)
+        self.acc = K.record(K.ACCUMULATORS, 1)
+        self._bad = K.record(K.DISTORTION, 1)
         self._ke = np.zeros(1)
         self.distortion: Distortion | None = None
 
@@ -234,7 +220,7 @@ class ExplicitModel:
             self.sign0 = self._orientation()
         # lumped mass, per cell corner and per node
         self.cell_mass = np.zeros((self.nc, 4))
-        K.cell_mass_matrix(self.x, self.cells, self.mats[self.mat_id, K.M_RHO], self.cell_mass)
+        K.cell_mass_matrix(self.x, self.cells, self.mats[self.mat_id, M_RHO], self.cell_mass)
         self.mass = np.zeros(self.nn)
         K.scatter_mass(self.cells, self.cell_mass, self.alive, self.mass)
         self.initial_mass = self.total_mass()
@@ -244,7 +230,6 @@ class ExplicitModel:
         self.v_bc = np.zeros((self.nn, 2))
         self.driven: list[np.ndarray] = []   # node sets whose reactions do external work
         self.load_sets: dict[str, np.ndarray] = {}
-        self.reaction = np.zeros((self.nn, 2))
         self._power = 0.0
         self._driven_owned = None
         self._pending = (0.0, 0.0, 0.0)  # external work, friction, penalty energy at t_{n+1}
@@ -253,6 +238,11 @@ class ExplicitModel:
         self._dt_contact = np.inf
         self.loads_pts = np.zeros((0, 2))
         self.loads_f = np.zeros((0, 2))
+
+    @property
+    def kernels(self) -> list[str]:
+        """The compiled phases of the step (from the effect table and the contact set-up)."""
+        return self.table.kernels(self)
 
     # -- set-up helpers ----------------------------------------------------------------------
     def _orientation(self) -> np.ndarray:
@@ -315,7 +305,7 @@ class ExplicitModel:
         m = self.mass[c.candidates]
         m = m[m > 0.0]
         if len(m) and c.stiffness > 0.0:
-            self._dt_contact = self.opt.cfl * 2.0 * math.sqrt(float(m.min()) / c.stiffness)
+            self._dt_contact = self.cfl * 2.0 * math.sqrt(float(m.min()) / c.stiffness)
         else:
             self._dt_contact = np.inf
         if c.kind == "deformable":
@@ -353,16 +343,9 @@ class ExplicitModel:
             self.L_expr.eval(self.mesh, self.cell_ids, self.L)
 
     def update_stress(self, dt: float) -> None:
-        o = self.opt
-        b1, b2 = o.viscosity if o.viscosity else (0.0, 0.0)
-        crit, lim = 0, 0.0
-        if o.deletion is not None:
-            crit = 1 if o.deletion[0] == "eqps" else 2
-            lim = o.deletion[1]
-        K.update_stress(self.L, self.wq, dt, self.mat_id, self.mats, self.alive, self.ell,
-                        self.sig, self.eqps, self.T, self.failed, self.sig_force, o.bbar,
-                        o.plastic, o.tearing or crit == 2, o.failure, b1, b2, crit, lim,
-                        self._acc, self.dead_now)
+        """The stress update of :func:`fem.kernels.update_stress` over the cells."""
+        self.par.dt = dt
+        K.update_stress(self.cells_rec, self.points, self.par, self.acc)
         if not self._direct:
             self.sig_q.x.array[:] = self.sig_force.reshape(-1)[self._q_perm()]
 
@@ -396,14 +379,14 @@ class ExplicitModel:
             from cutting.tool import signed_distance
 
             return K.contact_rigid(self.x, self.v, c.candidates, c.geometry, c.stiffness,
-                                   self.opt.friction, dt, self.ft, self.f_c, self.loads_pts,
+                                   self.mu, dt, self.ft, self.f_c, self.loads_pts,
                                    self.loads_f, signed_distance)
         w1, e1 = K.contact_deformable(self.x, self.v, c.candidates, c.loop, c.stiffness,
-                                      self.opt.friction, dt, self.ft, self.f_c, c.gmax)
+                                      self.mu, dt, self.ft, self.f_c, c.gmax)
         box = np.array([self.x[c.loop, 0].min() - c.gmax, self.x[c.loop, 0].max() + c.gmax,
                         self.x[c.loop, 1].min() - c.gmax, self.x[c.loop, 1].max() + c.gmax])
         w2, e2 = K.contact_segments(self.x, self.v, c.master_nodes, c.segments, c.stiffness,
-                                    self.opt.friction, dt, self.ft, self.f_c, c.gmax, box)
+                                    self.mu, dt, self.ft, self.f_c, c.gmax, box)
         return w1 + w2, e1 + e2
 
     def inspect(self) -> int:
@@ -414,7 +397,7 @@ class ExplicitModel:
         """CFL step ``cfl · min ℓ/c (√(1+ξ²) − ξ)`` over the live cells on the current geometry
         (computed by the last stress update, see :func:`fem.kernels.update_stress`), combined
         with the contact-spring limit."""
-        dt = self.opt.cfl * float(self._acc[5])
+        dt = self.cfl * float(self.acc[0].dt_min)
         dt = float(self.comm.allreduce(dt, op=MPI.MIN)) if self.comm.size > 1 else dt
         if self._dt_contact < np.inf:
             dt = 1.0 / math.sqrt(1.0 / dt ** 2 + 1.0 / self._dt_contact ** 2)
@@ -431,6 +414,8 @@ class ExplicitModel:
         self.update_stress(0.0)
         self.internal_force()
         self.contact_forces(0.0)
+        for hook in self._force_hooks:
+            hook(self, 0.0)
         self._reactions()
         self._power = self._external_power()
 
@@ -469,8 +454,9 @@ class ExplicitModel:
         # energy and the stress of the previous step both belong
         e = self.energy
         e.kinetic = float(self.comm.allreduce(self._ke[0], op=MPI.SUM))
-        e.plastic, e.viscous, e.elastic = self._acc[0], self._acc[1], self._acc[2]
-        e.internal_work = self._acc[4]
+        a = self.acc[0]
+        e.plastic, e.viscous, e.elastic = float(a.plastic), float(a.viscous), float(a.elastic)
+        e.internal_work, e.released = float(a.internal), float(a.released)
         e.external_work, e.friction, e.penalty = self._pending
         self.energy_time = self.time
         self.time += dt
@@ -478,18 +464,20 @@ class ExplicitModel:
         self.dt_prev = dt
         bad = self.inspect()
         if bad >= 0:
-            b = self._bad
+            b = self._bad[0]
             self.distortion = Distortion(
-                step=self.step_count, time=self.time, cell=int(b[0]), corner=int(b[1]),
-                centroid=[float(b[7]), float(b[8])],
-                jacobian=[[float(b[2]), float(b[3])], [float(b[4]), float(b[5])]],
-                det=float(b[6]))
+                step=self.step_count, time=self.time, cell=int(b.cell), corner=int(b.corner),
+                centroid=[float(b.cx), float(b.cy)],
+                jacobian=[[float(b.j00), float(b.j01)], [float(b.j10), float(b.j11)]],
+                det=float(b.det))
             return False
         self.update_stress(dt)
         if self.dead_now.any():
             self._remove_dead()
         self.internal_force()
         w_fr, e_pen = self.contact_forces(dt)
+        for hook in self._force_hooks:  # further nodal forces of the effect table's rows
+            hook(self, dt)
         self._reactions()
         p = self._external_power()
         w_ext, fr, _ = self._pending
@@ -506,15 +494,15 @@ class ExplicitModel:
         dm = old - self.mass
         v2 = np.sum(self.v ** 2, axis=1)
         self.energy.mass_lost += 0.5 * float(np.sum((dm * v2)[self.owned_geo]))
-        self.energy.mass_lost += self._acc[3]
-        self._acc[3] = 0.0
+        self.energy.mass_lost += float(self.acc[0].elastic_dead)
+        self.acc[0].elastic_dead = 0.0
         self.refresh_contact()
         self.last_dead = dead
 
     def degenerate_record(self) -> Distortion:
         """A :class:`Distortion` record for the live cell that limits the time step (the run
         stops with it when the step collapses: a cell crushed flat without turning over)."""
-        c = int(np.flatnonzero(self.alive)[np.argmin((self.ell / self.mats[self.mat_id, K.M_C])
+        c = int(np.flatnonzero(self.alive)[np.argmin((self.ell / self.mats[self.mat_id, M_C])
                                                      [self.alive])])
         x = self.x[self.cells[c], :2]
         dets, jacs = [], []
@@ -544,3 +532,41 @@ class ExplicitModel:
         """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""
         c = self.cells
         return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])
+
+    def energies(self) -> dict:
+        """Energy terms [J/m] of the result format at :attr:`energy_time`: the model's own
+        bookkeeping (:class:`Energies`) plus what the effect table's rows book, and the
+        balance error."""
+        out = self.energy.as_row()
+        for k, v in self.table.energies(self, ("external_work", *ENERGY_TERMS)).items():
+            out[k] += v
+        out["balance_error"] = balance_error(out["external_work"], out)
+        return out
+
+    # -- checkpoint ------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """The state to resume from: the effect table's checkpoint arrays, the accumulators,
+        the energies and the step's scalars (time, step count, previous step, external power,
+        the pending work terms)."""
+        d = {name: np.asarray(getattr(self, name)) for name in self.table.checkpoint()}
+        d["acc"] = self.acc
+        e = self.energy
+        d["energy"] = np.array([getattr(e, f) for f in _ENERGY_FIELDS])
+        d["scalars"] = np.array([self.time, self.step_count, self.dt_prev, self._power,
+                                 *self._pending])
+        return d
+
+    def load_state(self, d) -> None:
+        """Restore :meth:`state_dict` (into the arrays in place: views stay valid)."""
+        for name in self.table.checkpoint():
+            getattr(self, name)[...] = d[name]
+        self.acc[...] = d["acc"]
+        for f, v in zip(_ENERGY_FIELDS, d["energy"], strict=True):
+            setattr(self.energy, f, float(v))
+        self.time, steps, self.dt_prev, self._power, *pending = map(float, d["scalars"])
+        self._pending = tuple(pending)
+        self.step_count = int(steps)
+        self.refresh_contact()
+
+
+_ENERGY_FIELDS = tuple(f.name for f in dataclasses.fields(Energies))

@@ -37,42 +37,11 @@ from cutting.progress import Progress
 from cutting.steady import steady_state
 
 from . import mesh as fmesh
-from .model import Contact, ExplicitModel, Options, material_row
+from cutting.laws import material_row
+
+from .model import Contact, ExplicitModel
 
 CHECKPOINT = "checkpoint.npz"
-
-
-def _given(scene, effect, param):
-    for table in (scene.effects, scene.fem_effects):
-        if effect in table and param in (table[effect] or {}):
-            return True
-    return False
-
-
-def options_for(scene) -> tuple[Options, list[str]]:
-    """Model options from the scene's FE effects, and notes for the summary."""
-    fx = scene.effects_for("fem")
-    notes = []
-    deletion = None
-    if "element_deletion" in fx:
-        p = fx["element_deletion"]
-        if p["criterion"] == "eqps":
-            deletion = ("eqps", float(p["critical"]))
-        else:
-            crit = float(p["critical"]) if _given(scene, "element_deletion", "critical") else -1.0
-            deletion = ("tearing", crit)
-    visc = None
-    if "artificial_viscosity" in fx:
-        visc = (float(fx["artificial_viscosity"]["linear"]),
-                float(fx["artificial_viscosity"]["quadratic"]))
-    tearing_delete = deletion is not None and deletion[0] == "tearing"
-    opt = Options(plastic="plasticity" in fx, bbar=True,
-                  tearing="failure" in fx or tearing_delete,
-                  failure="failure" in fx and not tearing_delete,
-                  viscosity=visc, deletion=deletion, cfl=scene.fem.cfl,
-                  friction=scene.process.friction if "friction" in fx else 0.0,
-                  penalty=scene.fem.contact_penalty)
-    return opt, notes
 
 
 def _tool_loop(model, tool_cells) -> np.ndarray:
@@ -103,20 +72,18 @@ def _tool_loop(model, tool_cells) -> np.ndarray:
 def build(scene):
     """The FE model of ``scene`` with its boundary conditions and contact: (model, info)."""
     fx = scene.effects_for("fem")
-    opt, notes = options_for(scene)
+    notes = []
     bundle = fmesh.scene_mesh(scene)
     msh = bundle.mesh
     nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
     body = np.full(nc, fmesh.WORKPIECE, dtype=np.int64)
     body[bundle.cell_tags.indices] = bundle.cell_tags.values
-    scale = float(fx["mass_scaling"]["factor"]) if "mass_scaling" in fx else 1.0
-    work = scene.material.replace(density=scene.material.density * scale)
-    rows = [material_row(work, plastic=opt.plastic)]
+    rows = [material_row(scene.material, plastic="plasticity" in fx)]
     if scene.tool.elastic:
-        tm = scene.tool.material
-        rows.append(material_row(tm.replace(density=tm.density * scale), plastic=False))
+        rows.append(material_row(scene.tool.material, plastic=False))
     mat_id = np.where(body == fmesh.TOOL, 1, 0)
-    model = ExplicitModel(msh, mat_id, rows, opt)
+    model = ExplicitModel(msh, mat_id, rows, fx, cfl=scene.fem.cfl,
+                          friction=scene.process.friction)
     V = scene.process.cutting_speed
     work_cells = np.flatnonzero(body == fmesh.WORKPIECE)
     work_nodes = model.nodes_of_cells(work_cells)
@@ -126,8 +93,8 @@ def build(scene):
                         model.nodes_of_facets(ft.find(fmesh.UPSTREAM)))
     model.prescribe(driven, (0, 1), (V, 0.0))
     model.driven = [driven]
-    k = opt.penalty * scene.material.p_wave_modulus  # [N/m per m width]: ρc²
-    info = {"driven": driven, "notes": notes, "body": body, "mass_scale": scale}
+    k = scene.fem.contact_penalty * scene.material.p_wave_modulus  # [N/m per m width]: ρc²
+    info = {"driven": driven, "notes": notes, "body": body, "mass_scale": model.mass_factor}
     if scene.tool.elastic:
         clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP))
         model.prescribe(clamp, (0, 1), (0.0, 0.0))
@@ -151,19 +118,8 @@ def tool_forces(model, info):
     return model.loads_pts, model.loads_f
 
 
-_STATE = ("x", "v", "a", "f_int", "f_c", "ft", "sig", "eqps", "T", "failed", "alive", "mass",
-          "sig_force", "reaction")
-
-
 def _save_checkpoint(path: Path, model, extra: dict):
-    data = {name: np.asarray(getattr(model, name)) for name in _STATE}
-    data["_acc"] = model._acc
-    e = model.energy
-    data["energy"] = np.array([e.external_work, e.kinetic, e.elastic, e.plastic, e.friction,
-                               e.viscous, e.penalty, e.mass_lost, e.internal_work,
-                               e.initial_kinetic])
-    data["scalars"] = np.array([model.time, model.step_count, model.dt_prev, model._power,
-                                *model._pending])
+    data = model.state_dict()
     for k, v in extra.items():
         data["x_" + k] = np.asarray(v)
     tmp = path.with_suffix(".tmp.npz")
@@ -173,16 +129,7 @@ def _save_checkpoint(path: Path, model, extra: dict):
 
 def _load_checkpoint(path: Path, model) -> dict:
     d = np.load(path)
-    for name in _STATE:
-        getattr(model, name)[...] = d[name]
-    model._acc[:] = d["_acc"]
-    e = model.energy
-    (e.external_work, e.kinetic, e.elastic, e.plastic, e.friction, e.viscous, e.penalty,
-     e.mass_lost, e.internal_work, e.initial_kinetic) = map(float, d["energy"])
-    model.time, steps, model.dt_prev, model._power, *pending = map(float, d["scalars"])
-    model._pending = tuple(pending)
-    model.step_count = int(steps)
-    model.refresh_contact()
+    model.load_state(d)
     return {k[2:]: d[k] for k in d.files if k.startswith("x_")}
 
 
@@ -264,7 +211,7 @@ def run(scene, out, *, resume=False, progress=True, max_steps=None) -> dict | No
         if model.time >= (acc["n_hist"] + 1) * t_end / n_hist * (1 - 1e-9):
             mean = acc["load_sum"] / max(acc["load_time"], 1e-300)
             row = {"time": model.time, "Fc": mean[0], "Ft": mean[1], "M": mean[2],
-                   **model.energy.as_row(), "dt": dt, "dead_cells": model.dead_cells(),
+                   **model.energies(), "dt": dt, "dead_cells": model.dead_cells(),
                    "mass_lost_fraction": 1.0 - model.total_mass() / m0}
             folder.history_row(row)
             acc["n_hist"] += 1
@@ -290,9 +237,7 @@ def run(scene, out, *, resume=False, progress=True, max_steps=None) -> dict | No
     steady = None
     if len(hist.get("time", [])) >= 10:
         steady = steady_state(hist["time"], {k: hist[k] for k in ("Fc", "Ft", "M")})
-    e = model.energy.as_row()
-    energy = {**e, "balance_error": results.balance_error(e["external_work"], e),
-              "penalty": model.energy.penalty, "mass_lost": model.energy.mass_lost,
+    energy = {**model.energies(), "penalty": model.energy.penalty, "mass_lost": model.energy.mass_lost,
               "internal_work": model.energy.internal_work}
     summary = {
         "status": status, "method": "fem", "scene": scene.name, "scene_hash": scene.hash,
@@ -304,12 +249,13 @@ def run(scene, out, *, resume=False, progress=True, max_steps=None) -> dict | No
         "mass_lost_fraction": 1.0 - model.total_mass() / m0,
         "dead_cells": model.dead_cells(), "orphan_nodes": model.orphan_nodes(),
         "element": "Q1 mean-dilatation (B-bar), 2x2 Gauss, lumped mass",
+        "kernels": model.kernels,
         "versions": {**results.versions(), "dolfinx": dolfinx.__version__},
         "notes": info["notes"],
         "energy_convention": ("external_work includes the initial kinetic energy (the workpiece "
                               "starts at the cutting speed); other = contact penalty energy + "
                               "kinetic and elastic energy carried away by deleted cells "
-                              "(mass_lost)"),
+                              "(mass_lost) + elastic energy released by points failing"),
         "initial_kinetic": model.energy.initial_kinetic,
     }
     if model.distortion is not None:

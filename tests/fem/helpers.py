@@ -18,16 +18,24 @@ def al(**changes):
     return m
 
 
-def block_model(nx, ny, lx, ly, mat, *, origin=(0.0, 0.0), perturb=0.0, seed=0, **opts):
-    """An :class:`fem.model.ExplicitModel` of one block of ``mat`` (options as keywords)."""
+def block_model(nx, ny, lx, ly, mat, *, origin=(0.0, 0.0), perturb=0.0, seed=0, plastic=True,
+                friction=None, effects=None, cfl=0.5, bbar=True):
+    """An :class:`fem.model.ExplicitModel` of one block of ``mat``: the effects ``effects``
+    (``{name: params}``), plus ``plasticity`` when ``plastic`` and ``friction`` (μ) when
+    given."""
+    from cutting.laws import material_row
     from fem.mesh import block_mesh
-    from fem.model import ExplicitModel, Options, material_row
+    from fem.model import ExplicitModel
 
     msh = block_mesh(nx, ny, lx, ly, origin=origin, perturb=perturb, seed=seed)
-    opt = Options(**opts)
+    fx = dict(effects or {})
+    if plastic:
+        fx.setdefault("plasticity", {})
+    if friction is not None:
+        fx.setdefault("friction", {})
     nc = msh.topology.index_map(2).size_local
-    return ExplicitModel(msh, np.zeros(nc, dtype=np.int64),
-                         [material_row(mat, plastic=opt.plastic)], opt)
+    return ExplicitModel(msh, np.zeros(nc, dtype=np.int64), [material_row(mat, plastic=plastic)],
+                         fx, cfl=cfl, bbar=bbar, friction=friction or 0.0)
 
 
 def smooth_ramp(t, t_ramp):

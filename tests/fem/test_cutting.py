@@ -159,20 +159,25 @@ def test_effects_select_what_is_assembled():
     the material's T_crit;
     ``mass_scaling`` (factor 16) multiplies every density by 16, which lengthens the stable
     step by exactly √16 = 4 (element and contact limits alike)."""
+    from fem import kernels as K
     from fem import run as frun
 
-    scene = _scene("baseline")
-    opt, _ = frun.options_for(scene)
-    assert opt.viscosity == (0.06, 1.2) and opt.friction == 0.5
-    assert opt.deletion == ("eqps", 0.5) and opt.failure and opt.tearing
-    tear = _scene("baseline", extra=['fem.effects.element_deletion={criterion="tearing"}'])
-    assert frun.options_for(tear)[0].deletion == ("tearing", -1.0)
-    high = _scene("fig2-death-high")
-    assert frun.options_for(high)[0].deletion == ("eqps", 1.5)
+    m, _ = frun.build(_scene("baseline"))
+    p = m.par
+    assert (p.b1, p.b2, m.mu) == (0.06, 1.2, 0.5)
+    assert (p.delete, p.critical) == (K.DELETE_EQPS, 0.5) and p.failure and p.tearing
+    assert {"bulk_viscosity", "coulomb_friction", "element_deletion", "tearing_failure",
+            "radial_return", "deformable_contact"} <= set(m.kernels)
+    tear, _ = frun.build(_scene("baseline",
+                                extra=['fem.effects.element_deletion={criterion="tearing"}']))
+    assert (tear.par.delete, tear.par.critical) == (K.DELETE_TEARING, -1.0)
+    assert tear.par.tearing and not tear.par.failure
+    high, _ = frun.build(_scene("fig2-death-high"))
+    assert (high.par.delete, high.par.critical) == (K.DELETE_EQPS, 1.5)
     plain = _scene("baseline", extra=["effects.friction=false", "fem.effects.artificial_viscosity=false"])
-    opt_plain, _ = frun.options_for(plain)
-    assert opt_plain.viscosity is None and opt_plain.friction == 0.0
     m1, _ = frun.build(plain)
+    assert (m1.par.b1, m1.par.b2, m1.mu) == (0.0, 0.0, 0.0)
+    assert "bulk_viscosity" not in m1.kernels and "coulomb_friction" not in m1.kernels
     m16, _ = frun.build(_scene("baseline", extra=["effects.friction=false",
                                                   "fem.effects.artificial_viscosity=false",
                                                   "fem.effects.mass_scaling={factor=16}"]))

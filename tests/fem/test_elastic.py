@@ -88,11 +88,11 @@ def test_lumped_mass_total_and_deletion():
     assert m.mass[corner] == 0.0
 
 
-def _bar(n=40):
+def _bar(n=40, effects=None):
     """Plane-strain strip 0 ≤ x ≤ L = 10 mm, height L/n, v_y = 0 everywhere (1D P-wave)."""
     mat = al(elastic=True)
     L = 10e-3
-    m = block_model(n, 1, L, L / n, mat, plastic=False, cfl=0.5)
+    m = block_model(n, 1, L, L / n, mat, plastic=False, cfl=0.5, effects=effects)
     m.prescribe(np.arange(m.nn), (1,), (0.0,))
     ends = m.nodes_where(lambda x, y: (np.abs(x) < 1e-12) | (np.abs(x - L) < 1e-12))
     m.prescribe(ends, (0,), (0.0,))
@@ -193,8 +193,8 @@ def test_bulk_viscosity_dissipates_what_it_takes():
     positive, and kinetic + elastic + viscous stays at the initial kinetic energy within 1 %.
     Without the effect nothing viscous is assembled: the dissipation stays exactly 0."""
     for visc in ((0.06, 1.2), None):
-        m, mat, L = _bar()
-        m.opt.viscosity = visc
+        fx = {"artificial_viscosity": {"linear": visc[0], "quadratic": visc[1]}} if visc else {}
+        m, mat, L = _bar(effects=fx)
         m.v[:, 0] = 1.0 * np.sin(np.pi * m.x[:, 0] / L)
         m.initialise()
         e0 = m.energy.initial_kinetic
