@@ -30,3 +30,20 @@ def test_resolve_fills_defaults_and_checks_requires():
         assert "plasticity" in str(e)
     else:
         raise AssertionError("failure without plasticity must be refused")
+
+
+def test_engine_tables_match_the_registry():
+    """Each engine's effect table has a row for exactly the effects the registry gives it;
+    an effect row checkpoints only arrays it allocates itself, and names only kernels that
+    have a place in the engine's step order."""
+    from fem.effects import TABLE as FEM
+    from sph.effects import TABLE as SPH
+
+    for table in (SPH, FEM):
+        want = {n for n, e in fx.REGISTRY.items() if table.engine in e.engines}
+        assert set(table.effects()) == want, table.engine
+        for row in table.rows:
+            if row.effect is not None:
+                assert set(row.checkpoint) <= set(row.arrays), row.effect
+            for k in ([] if callable(row.kernels) else row.kernels):
+                assert k in table.order, (table.engine, k)
