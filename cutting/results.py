@@ -195,7 +195,8 @@ class RunFolder:
     """Writer of one run's result folder (see the module docstring for the layout).
 
     ``RunFolder(path).start(scene, method)`` writes ``scene.toml`` and opens ``history.csv``;
-    engines then call :meth:`history_row` and :meth:`frame` as they go and :meth:`finish` once.
+    engines then call :meth:`history_row` and :meth:`frame` as they go and :meth:`finish` once
+    (or :meth:`close` when a run stops without a summary).
     ``resume_time`` truncates the history and frames to a checkpoint time before appending.
     """
 
@@ -271,11 +272,17 @@ class RunFolder:
         self._write_pvd()
         return self.path / name
 
-    def finish(self, summary: dict) -> dict:
-        """Close the history and write ``summary.json`` last, atomically. Returns the summary."""
+    def close(self) -> None:
+        """Close ``history.csv`` (what was written stays; the run is unfinished until
+        :meth:`finish`). Safe to call more than once."""
         if self._hist is not None:
             self._hist.close()
             self._hist = None
+            self._writer = None
+
+    def finish(self, summary: dict) -> dict:
+        """Close the history and write ``summary.json`` last, atomically. Returns the summary."""
+        self.close()
         summary = dict(summary)
         summary.setdefault("peak_rss_mb", peak_rss_mb())
         summary.setdefault("git_commit", git_commit())

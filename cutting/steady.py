@@ -7,6 +7,10 @@ two standard errors of the estimate, so that noise alone does not hide a steady 
 Candidate windows start at ``start_fractions`` of the record; the window must span at least
 ``min_fraction`` of it. The steady value is the window mean, its spread the standard deviation
 over the window.
+
+A run's steady forces (:func:`steady_forces`, what ``summary.json`` reports for both engines)
+are sought only in a history of at least :data:`MIN_ROWS` rows, the t = 0 row included: a run
+that stopped earlier (distorted, failed) reports none.
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ def drift(t: np.ndarray, f: np.ndarray) -> tuple[float, float, float, float, flo
     gap_se = sig * np.sqrt(1.0 / half + 1.0 / (n - half))
     return mean, abs(slope) * span, sig * span / np.sqrt(sxx), gap, float(gap_se)
 
+
+#: fewest history rows (the t = 0 row included) in which :func:`steady_forces` looks for a window
+MIN_ROWS = 10
 
 _STARTS = tuple(np.linspace(0.1, 0.8, 15))
 
@@ -76,3 +83,12 @@ def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
         out[name] = float(np.mean(f))
         out[f"{name}_spread"] = float(np.std(f))
     return out
+
+
+def steady_forces(history: dict) -> dict | None:
+    """Steady Fc, Ft, M of a run's history (:func:`cutting.results.read_history`) by
+    :func:`steady_state` on Fc; None when the history has fewer than :data:`MIN_ROWS` rows."""
+    t = np.asarray(history.get("time", ()), dtype=float)
+    if len(t) < MIN_ROWS:
+        return None
+    return steady_state(t, {k: history[k] for k in ("Fc", "Ft", "M")})
