@@ -1,0 +1,121 @@
+r"""The run driver (:mod:`cutting.driver`) on a stand-in engine with known loads.
+
+The engine's step grows geometrically (``dt_n = dt_0 · 1.001^n``) and its loads are
+``(Fc, Ft, M) = (t, 2, 0)`` [N/m, N/m, N]: each history row must hold the time-weighted mean
+``Σ Fc(t_i)(t_i − t_{i−1}) / Σ (t_i − t_{i−1})`` over the steps of its interval (k = 1 here),
+not the plain mean of the samples. A run stopped after some steps (``max_steps``) and resumed
+gives the same history and summary; a checkpoint of another scene is refused.
+"""
+
+import numpy as np
+import pytest
+
+from cutting import driver, results, steady
+from cutting import scene as sc
+from cutting.errors import SceneError
+
+
+class LinearLoads:
+    """A stand-in :class:`cutting.driver.Engine`: t advances by a growing step, loads (t, 2, 0)."""
+
+    method = "sph"
+    EXTRA_COLUMNS = ("n_step",)
+
+    def __init__(self, scene):
+        self.t = 0.0
+        self.steps = 0
+        self.dt = scene.process.duration / 300
+
+    def step(self):
+        self.t += self.dt
+        self.steps += 1
+        self.dt *= 1.001
+
+    def loads(self):
+        return (self.t, 2.0, 0.0)
+
+    def energies(self):
+        return {"external_work": self.t, "kinetic": self.t, "balance_error": 0.0}
+
+    def history_extras(self):
+        return {"n_step": self.steps}
+
+    def check(self):
+        pass
+
+    def write_frame(self, folder):
+        folder.frame(self.t, np.zeros((1, 2)))
+
+    def state_dict(self):
+        return {"t": self.t, "steps": self.steps, "dt": self.dt}
+
+    def load_state(self, d):
+        self.t, self.steps, self.dt = float(d["t"]), int(d["steps"]), float(d["dt"])
+
+    def summary_fields(self, wall_time_s):
+        return {"n_particles": 1, "mass_lost_fraction": 0.0, "versions": {"engine": "test"}}
+
+
+def _scene(**kw):
+    return sc.load("baseline", ["outputs.history_samples=20", "outputs.frames=4",
+                                *[f"{k}={v}" for k, v in kw.items()]])
+
+
+def test_rows_hold_time_weighted_means(tmp_path):
+    scene = _scene()
+    summ = driver.drive(scene, tmp_path, LinearLoads, progress=False)
+    assert summ["status"] == "complete" and not results.validate_summary(summ)
+    assert summ["versions"]["engine"] == "test" and "numpy" in summ["versions"]
+    # replay the steps: the row closing at step n averages Fc = t over its steps, weighted by dt
+    eng = LinearLoads(scene)
+    times = [0.0]
+    while eng.t < scene.process.duration * (1 - 1e-12):
+        eng.step()
+        times.append(eng.t)
+    times = np.array(times)
+    h = results.read_history(tmp_path / "history.csv")
+    assert len(h["time"]) == 21 and h["time"][0] == 0.0 and h["Fc"][0] == 0.0
+    rows = np.searchsorted(times, h["time"])  # the step that closed each row
+    plain = []
+    for j in range(1, len(rows)):
+        t = times[rows[j - 1]:rows[j] + 1]
+        assert h["Fc"][j] == pytest.approx(np.sum(t[1:] * np.diff(t)) / np.sum(np.diff(t)),
+                                           rel=1e-12)
+        plain.append(np.mean(t[1:]))
+    assert not np.allclose(h["Fc"][1:], plain, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(h["Ft"][1:], 2.0)
+
+
+def test_stop_and_resume_reproduce_the_run(tmp_path):
+    scene = _scene()
+    ref = driver.drive(scene, tmp_path / "ref", LinearLoads, progress=False)
+    assert driver.drive(scene, tmp_path / "cut", LinearLoads, progress=False,
+                        max_steps=ref["steps"] * 2 // 3) is None
+    assert results.read_summary(tmp_path / "cut") is None
+    res = driver.drive(scene, tmp_path / "cut", LinearLoads, progress=False, resume=True)
+    assert res["steps"] == ref["steps"] and res["time"] == ref["time"]
+    h_ref = results.read_history(tmp_path / "ref" / "history.csv")
+    h = results.read_history(tmp_path / "cut" / "history.csv")
+    for k in h_ref:
+        np.testing.assert_array_equal(h[k], h_ref[k])
+    assert res["frames"] == ref["frames"] == 5
+
+
+def test_checkpoint_of_another_scene_is_refused(tmp_path):
+    a = _scene()
+    driver.drive(a, tmp_path, LinearLoads, progress=False, max_steps=200)
+    b = _scene(**{"process.friction": 0.3})
+    with pytest.raises(driver.ResumeError, match="another scene") as err:
+        driver.drive(b, tmp_path, LinearLoads, progress=False, resume=True)
+    assert isinstance(err.value, SceneError)  # the CLI's one-line message, exit status 2
+    assert str(err.value).startswith(str(tmp_path / driver.CHECKPOINT))
+    # without resume the other scene starts afresh in the same folder
+    assert driver.drive(b, tmp_path, LinearLoads, progress=False)["status"] == "complete"
+
+
+def test_sampling_interval_and_steady_threshold():
+    assert driver.sampling_interval(1.0, 1.0 / 10) == 1  # short rows: every step
+    assert driver.sampling_interval(1.0, 1.0 / 1000) == 1000 // driver.SAMPLES_PER_ROW
+    t = np.linspace(0, 1, steady.MIN_ROWS - 1)
+    flat = {"time": t, "Fc": np.ones_like(t), "Ft": np.ones_like(t), "M": np.zeros_like(t)}
+    assert steady.steady_forces(flat) is None
