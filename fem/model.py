@@ -544,3 +544,45 @@ class ExplicitModel:
         """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""
         c = self.cells
         return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])
+
+    # -- read-out and checkpoint (for the run driver, cutting.driver) ------------------------
+    def energies(self) -> dict:
+        """Energy terms of the result format [J/m] (:meth:`Energies.as_row`), the balance error,
+        and the parts of 'other': contact ``penalty`` energy and ``mass_lost``; also the
+        ``internal_work`` of the stress."""
+        from cutting.results import balance_error
+
+        row = self.energy.as_row()
+        return {**row, "balance_error": balance_error(row["external_work"], row),
+                "penalty": self.energy.penalty, "mass_lost": self.energy.mass_lost,
+                "internal_work": self.energy.internal_work}
+
+    #: state arrays a checkpoint holds (written in place on load: ``x`` and ``sig_force`` are
+    #: views of dolfinx arrays)
+    STATE_ARRAYS = ("x", "v", "a", "f_int", "f_c", "ft", "sig", "eqps", "T", "failed", "alive",
+                    "mass", "sig_force", "reaction")
+
+    def state_dict(self) -> dict:
+        """Everything a resumed run needs on a model freshly built from the same scene: the
+        :data:`STATE_ARRAYS`, the stress update's accumulators, the energies, time, step count,
+        the previous step, the external power and the energies pending for t_{n+1}."""
+        d = {name: np.array(getattr(self, name)) for name in self.STATE_ARRAYS}
+        d["acc"] = self._acc.copy()
+        d.update({f"energy_{k}": v for k, v in vars(self.energy).items()})
+        d.update(time=self.time, step_count=self.step_count, dt_prev=self.dt_prev,
+                 energy_time=self.energy_time, power=self._power,
+                 pending=np.array(self._pending))
+        return d
+
+    def load_state(self, d) -> None:
+        """Restore :meth:`state_dict` (then the contact candidates follow the live cells)."""
+        for name in self.STATE_ARRAYS:
+            getattr(self, name)[...] = d[name]
+        self._acc[:] = d["acc"]
+        for k in vars(self.energy):
+            setattr(self.energy, k, float(d[f"energy_{k}"]))
+        self.time, self.dt_prev = float(d["time"]), float(d["dt_prev"])
+        self.step_count = int(d["step_count"])
+        self.energy_time, self._power = float(d["energy_time"]), float(d["power"])
+        self._pending = tuple(float(p) for p in d["pending"])
+        self.refresh_contact()
