@@ -3,8 +3,9 @@
 Units (:mod:`cutting.units`), materials (:mod:`cutting.material`), pointwise laws written once
 for both engines (:mod:`cutting.laws`), the tool and its signed distance (:mod:`cutting.tool`),
 effects (:mod:`cutting.effects`), scenes (:mod:`cutting.scene`), the result format
-(:mod:`cutting.results`), steady-state detection (:mod:`cutting.steady`) and closed-form cutting
-theories (:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
+(:mod:`cutting.results`), steady-state detection (:mod:`cutting.steady`), the one run driver
+both engines' ``run`` adapt to (:mod:`cutting.driver`) and closed-form cutting theories
+(:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
 """
 
 from .effects import REGISTRY as EFFECTS

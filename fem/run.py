@@ -1,5 +1,10 @@
 """Run one cutting scene with the FE model: ``run(scene, out, *, resume=False, progress=True)``.
 
+The loop, sampling, checkpoint/resume, steady state and summary are
+:func:`cutting.driver.drive`'s; :class:`FEEngine` is the adapter it drives (checkpoint content:
+:meth:`fem.model.ExplicitModel.state_dict`). Extra history columns: the step ``dt`` just taken,
+``dead_cells`` and ``mass_lost_fraction``.
+
 The set-up follows the report's Fig. 1: the workpiece moves in +x at the cutting speed, driven
 on its bottom and upstream (left) edges; the tool is fixed, clamped on its back edges (elastic
 tool) or a rigid body given by its signed-distance function. Forces on the tool go through
@@ -26,20 +31,18 @@ Gauss deviatoric integration has no hourglass modes.
 from __future__ import annotations
 
 import math
-import time
-from pathlib import Path
 
 import numpy as np
 from mpi4py import MPI
 
 from cutting import results
-from cutting.progress import Progress
-from cutting.steady import steady_state
+from cutting.driver import drive
 
 from . import mesh as fmesh
 from .model import Contact, ExplicitModel, Options, material_row
 
-CHECKPOINT = "checkpoint.npz"
+#: the run ends 'distorted' when the stable step falls below this fraction of the first one
+DT_COLLAPSE = 1e-4
 
 
 def _given(scene, effect, param):
@@ -151,169 +154,101 @@ def tool_forces(model, info):
     return model.loads_pts, model.loads_f
 
 
-_STATE = ("x", "v", "a", "f_int", "f_c", "ft", "sig", "eqps", "T", "failed", "alive", "mass",
-          "sig_force", "reaction")
+class FEEngine:
+    """:class:`cutting.driver.Engine` adapter of :class:`fem.model.ExplicitModel` for a scene.
 
+    A step is the model's central-difference step with the stable ``dt`` (cut to end exactly at
+    the scene's duration); it ends the run ``distorted`` when a cell inverts, or when the stable
+    step has collapsed below :data:`DT_COLLAPSE` × the first one (a cell crushed flat, or a
+    NaN), with :attr:`ExplicitModel.distortion` recorded.
+    """
 
-def _save_checkpoint(path: Path, model, extra: dict):
-    data = {name: np.asarray(getattr(model, name)) for name in _STATE}
-    data["_acc"] = model._acc
-    e = model.energy
-    data["energy"] = np.array([e.external_work, e.kinetic, e.elastic, e.plastic, e.friction,
-                               e.viscous, e.penalty, e.mass_lost, e.internal_work,
-                               e.initial_kinetic])
-    data["scalars"] = np.array([model.time, model.step_count, model.dt_prev, model._power,
-                                *model._pending])
-    for k, v in extra.items():
-        data["x_" + k] = np.asarray(v)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, **data)
-    tmp.replace(path)
+    method = "fem"
+    EXTRA_COLUMNS = ("dt", "dead_cells", "mass_lost_fraction")
 
+    def __init__(self, scene):
+        self.model, self.info = build(scene)
+        self.x_initial = self.model.x[:, :2].copy()
+        self.t_end = scene.process.duration
+        self.dt0 = self.model.stable_dt()
 
-def _load_checkpoint(path: Path, model) -> dict:
-    d = np.load(path)
-    for name in _STATE:
-        getattr(model, name)[...] = d[name]
-    model._acc[:] = d["_acc"]
-    e = model.energy
-    (e.external_work, e.kinetic, e.elastic, e.plastic, e.friction, e.viscous, e.penalty,
-     e.mass_lost, e.internal_work, e.initial_kinetic) = map(float, d["energy"])
-    model.time, steps, model.dt_prev, model._power, *pending = map(float, d["scalars"])
-    model._pending = tuple(pending)
-    model.step_count = int(steps)
-    model.refresh_contact()
-    return {k[2:]: d[k] for k in d.files if k.startswith("x_")}
+    t = property(lambda self: self.model.time, doc="simulated time [s]")
+    steps = property(lambda self: self.model.step_count, doc="steps taken")
+    dt = property(lambda self: self.model.stable_dt(), doc="the stable step now [s]")
 
+    def step(self) -> str | None:
+        m = self.model
+        dt = m.stable_dt()
+        if not dt > DT_COLLAPSE * self.dt0:
+            m.distortion = m.degenerate_record()
+            return "distorted"
+        if not m.step(min(dt, self.t_end - m.time)):
+            return "distorted"
+        if not math.isfinite(m.energy.kinetic):
+            raise FloatingPointError(f"non-finite state at step {m.step_count}")
+        return None
 
-def write_frame(folder, model, info):
-    eq, T, s = model.cell_means()
-    tri = model.triangles()
-    alive = model.alive.astype(float)
-    x0 = info.get("x_initial")
-    pdata = {"velocity": model.v}
-    if x0 is not None:
-        pdata["displacement"] = model.x[:, :2] - x0
-    body = (info["body"] == fmesh.TOOL).astype(float)  # frames: 0 workpiece, 1 tool (as SPH)
-    folder.frame(model.time, model.x[:, :2], cells=tri, point_data=pdata,
-                 cell_data={"eqps": np.concatenate([eq, eq]), "T": np.concatenate([T, T]),
-                            "stress": np.vstack([s, s]), "alive": np.concatenate([alive, alive]),
-                            "body": np.concatenate([body, body])})
+    def loads(self):
+        return results.tool_loads(*tool_forces(self.model, self.info))
+
+    def energies(self) -> dict:
+        return self.model.energies()
+
+    def mass_lost_fraction(self) -> float:
+        return 1.0 - self.model.total_mass() / self.model.initial_mass
+
+    def history_extras(self) -> dict:
+        return {"dt": self.model.dt_prev, "dead_cells": self.model.dead_cells(),
+                "mass_lost_fraction": self.mass_lost_fraction()}
+
+    def check(self) -> None:
+        """Nothing at the rows: :meth:`step` checks every step."""
+
+    def write_frame(self, folder) -> None:
+        m = self.model
+        eq, T, s = m.cell_means()
+        alive = m.alive.astype(float)
+        body = (self.info["body"] == fmesh.TOOL).astype(float)  # 0 workpiece, 1 tool (as SPH)
+        two = np.concatenate  # each quad is drawn as two triangles
+        folder.frame(m.time, m.x[:, :2], cells=m.triangles(),
+                     point_data={"velocity": m.v, "displacement": m.x[:, :2] - self.x_initial},
+                     cell_data={"eqps": two([eq, eq]), "T": two([T, T]),
+                                "stress": np.vstack([s, s]), "alive": two([alive, alive]),
+                                "body": two([body, body])})
+
+    def state_dict(self) -> dict:
+        return self.model.state_dict()
+
+    def load_state(self, d: dict) -> None:
+        self.model.load_state(d)
+
+    def summary_fields(self, wall_time_s: float) -> dict:
+        import dolfinx
+
+        m = self.model
+        out = {
+            "n_cells": int(m.comm.allreduce(m.nc_owned, op=MPI.SUM)),
+            "n_cells_tool": int((self.info["body"] == fmesh.TOOL).sum()),
+            "mass_lost_fraction": self.mass_lost_fraction(),
+            "dead_cells": m.dead_cells(), "orphan_nodes": m.orphan_nodes(),
+            "element": "Q1 mean-dilatation (B-bar), 2x2 Gauss, lumped mass",
+            "versions": {"dolfinx": dolfinx.__version__},
+            "notes": self.info["notes"],
+            "energy_convention": ("external_work includes the initial kinetic energy (the "
+                                  "workpiece starts at the cutting speed); other = contact "
+                                  "penalty energy + kinetic and elastic energy carried away by "
+                                  "deleted cells (mass_lost)"),
+            "initial_kinetic": m.energy.initial_kinetic,
+        }
+        if m.distortion is not None:
+            out["distortion"] = m.distortion.as_dict()
+        return out
 
 
 def run(scene, out, *, resume=False, progress=True, max_steps=None) -> dict | None:
     """Run ``scene`` into the result folder ``out``; returns the summary (see module doc).
 
-    ``resume``: continue from ``out/checkpoint.npz`` (written with every frame) when it belongs
-    to the same scene. ``max_steps``: stop after that many steps as if killed (no summary;
-    returns None) — for tests of ``resume``."""
-    import dolfinx
-
-    wall0 = time.perf_counter()
-    wall_before = 0.0  # wall time of the segments before a resume
-    out = Path(out)
-    model, info = build(scene)
-    info["x_initial"] = model.x[:, :2].copy()
-    t_end = scene.process.duration
-    n_hist = scene.outputs.history_samples
-    n_frames = scene.outputs.frames
-    ckpt = out / CHECKPOINT
-    acc = {"t_hist": 0.0, "n_hist": 0, "n_frame": 0, "load_sum": np.zeros(3),
-           "load_time": 0.0}
-    resume_time = None
-    if resume and ckpt.exists():
-        extra = _load_checkpoint(ckpt, model)
-        if str(extra.get("hash", "")) == scene.hash:
-            acc.update(n_hist=int(extra["n_hist"]), n_frame=int(extra["n_frame"]),
-                       load_sum=np.array(extra["load_sum"], dtype=float),
-                       load_time=float(extra["load_time"]))
-            info["x_initial"] = np.array(extra["x_initial"])
-            wall_before = float(extra.get("wall", 0.0))
-            resume_time = model.time
-        else:  # another scene: start afresh
-            model, info = build(scene)
-            info["x_initial"] = model.x[:, :2].copy()
-    folder = results.RunFolder(out).start(scene, "fem", extra_columns=(
-        "dt", "dead_cells", "mass_lost_fraction"), resume_time=resume_time)
-    if resume_time is None:
-        write_frame(folder, model, info)
-        acc["n_frame"] = 1
-    bar = Progress(t_end, label=f"{scene.name} fem", enabled=progress, t_start=model.time,
-                   steps_start=model.step_count)
-    status, error = "complete", None
-    m0 = model.initial_mass
-    dt0 = model.stable_dt()
-    while model.time < t_end * (1.0 - 1e-12):
-        dt = model.stable_dt()
-        if not dt > 1e-4 * dt0:  # the step has collapsed: a crushed cell (or a NaN)
-            model.distortion = model.degenerate_record()
-            status = "distorted"
-            break
-        dt = min(dt, t_end - model.time)
-        ok = model.step(dt)
-        if not ok:
-            status = "distorted"
-            break
-        pts, f = tool_forces(model, info)
-        loads = np.array(results.tool_loads(pts, f))
-        if not (np.all(np.isfinite(loads)) and math.isfinite(model.energy.kinetic)):
-            status, error = "failed", f"non-finite state at step {model.step_count}"
-            break
-        acc["load_sum"] += loads * dt
-        acc["load_time"] += dt
-        if model.time >= (acc["n_hist"] + 1) * t_end / n_hist * (1 - 1e-9):
-            mean = acc["load_sum"] / max(acc["load_time"], 1e-300)
-            row = {"time": model.time, "Fc": mean[0], "Ft": mean[1], "M": mean[2],
-                   **model.energy.as_row(), "dt": dt, "dead_cells": model.dead_cells(),
-                   "mass_lost_fraction": 1.0 - model.total_mass() / m0}
-            folder.history_row(row)
-            acc["n_hist"] += 1
-            acc["load_sum"][:] = 0.0
-            acc["load_time"] = 0.0
-        if model.time >= acc["n_frame"] * t_end / n_frames * (1 - 1e-9):
-            write_frame(folder, model, info)
-            acc["n_frame"] += 1
-            _save_checkpoint(ckpt, model, {"hash": scene.hash, "n_hist": acc["n_hist"],
-                                           "n_frame": acc["n_frame"],
-                                           "load_sum": acc["load_sum"],
-                                           "load_time": acc["load_time"],
-                                           "x_initial": info["x_initial"],
-                                           "wall": wall_before + time.perf_counter() - wall0})
-        bar.update(model.time, model.step_count, f"dead {int((~model.alive).sum())}")
-        if max_steps is not None and model.step_count >= max_steps:
-            folder._hist.close()
-            return None
-    bar.close(status)
-    if status != "complete":
-        write_frame(folder, model, info)
-    hist = results.read_history(out / "history.csv")
-    steady = None
-    if len(hist.get("time", [])) >= 10:
-        steady = steady_state(hist["time"], {k: hist[k] for k in ("Fc", "Ft", "M")})
-    e = model.energy.as_row()
-    energy = {**e, "balance_error": results.balance_error(e["external_work"], e),
-              "penalty": model.energy.penalty, "mass_lost": model.energy.mass_lost,
-              "internal_work": model.energy.internal_work}
-    summary = {
-        "status": status, "method": "fem", "scene": scene.name, "scene_hash": scene.hash,
-        "steps": model.step_count, "time": model.time,
-        "wall_time_s": wall_before + time.perf_counter() - wall0,  # all segments of a resume
-        "n_cells": int(model.comm.allreduce(model.nc_owned, op=MPI.SUM)),
-        "n_cells_tool": int((info["body"] == fmesh.TOOL).sum()),
-        "steady": steady, "energy": energy,
-        "mass_lost_fraction": 1.0 - model.total_mass() / m0,
-        "dead_cells": model.dead_cells(), "orphan_nodes": model.orphan_nodes(),
-        "element": "Q1 mean-dilatation (B-bar), 2x2 Gauss, lumped mass",
-        "versions": {**results.versions(), "dolfinx": dolfinx.__version__},
-        "notes": info["notes"],
-        "energy_convention": ("external_work includes the initial kinetic energy (the workpiece "
-                              "starts at the cutting speed); other = contact penalty energy + "
-                              "kinetic and elastic energy carried away by deleted cells "
-                              "(mass_lost)"),
-        "initial_kinetic": model.energy.initial_kinetic,
-    }
-    if model.distortion is not None:
-        summary["distortion"] = model.distortion.as_dict()
-    if error:
-        summary["error"] = error
-    return folder.finish(summary)
+    ``resume``: continue from ``out/checkpoint.npz`` (written with every frame); another scene's
+    checkpoint is refused (:class:`cutting.driver.ResumeError`). ``max_steps``: stop after that
+    many steps as if killed (no summary; returns None) — for tests of ``resume``."""
+    return drive(scene, out, FEEngine, resume=resume, progress=progress, max_steps=max_steps)

@@ -6,6 +6,8 @@ return its summary. Each engine module exposes::
 
     run(scene: cutting.Scene, out: pathlib.Path, *, resume: bool = False,
         progress: bool = True) -> dict        # the summary written to out/summary.json
+
+Both are adapters over the one run driver, :func:`cutting.driver.drive`.
 """
 
 from __future__ import annotations
