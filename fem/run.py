@@ -9,8 +9,8 @@ The set-up follows the report's Fig. 1: the workpiece moves in +x at the cutting
 on its bottom and upstream (left) edges; the tool is fixed, clamped on its back edges (elastic
 tool) or a rigid body given by its signed-distance function. Forces on the tool go through
 :func:`cutting.results.tool_loads`: minus the clamp reactions (elastic tool) or the contact
-forces on the tool (rigid). Each history row holds the loads averaged over its sample interval
-and the energies at its end.
+forces on the tool (rigid). Each history row holds the loads averaged over its interval (the
+driver's time-weighted mean) and the energies at its end.
 
 Contact: node-to-segment penalty with Coulomb friction. The natural penalty stiffness is
 ``k = ρc² = λ + 2G`` of the workpiece [N/m per unit width, per node] times
