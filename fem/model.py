@@ -23,7 +23,6 @@ dolfinx index maps, and the assembled force is completed with ``scatter_reverse`
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -533,40 +532,44 @@ class ExplicitModel:
         c = self.cells
         return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])
 
+    # -- read-out and checkpoint (for the run driver, cutting.driver) ------------------------
     def energies(self) -> dict:
         """Energy terms [J/m] of the result format at :attr:`energy_time`: the model's own
-        bookkeeping (:class:`Energies`) plus what the effect table's rows book, and the
-        balance error."""
+        bookkeeping (:meth:`Energies.as_row`) plus what the effect table's rows book, and the
+        balance error; then the parts of 'other' (contact ``penalty`` energy, ``mass_lost``,
+        ``released`` by failing points) and the ``internal_work`` of the stress (summary only)."""
         out = self.energy.as_row()
         for k, v in self.table.energies(self, ("external_work", *ENERGY_TERMS)).items():
             out[k] += v
         out["balance_error"] = balance_error(out["external_work"], out)
+        e = self.energy
+        out.update(penalty=e.penalty, mass_lost=e.mass_lost, released=e.released,
+                   internal_work=e.internal_work)
         return out
 
-    # -- checkpoint ------------------------------------------------------------------------------
     def state_dict(self) -> dict:
-        """The state to resume from: the effect table's checkpoint arrays, the accumulators,
-        the energies and the step's scalars (time, step count, previous step, external power,
-        the pending work terms)."""
-        d = {name: np.asarray(getattr(self, name)) for name in self.table.checkpoint()}
-        d["acc"] = self.acc
-        e = self.energy
-        d["energy"] = np.array([getattr(e, f) for f in _ENERGY_FIELDS])
-        d["scalars"] = np.array([self.time, self.step_count, self.dt_prev, self._power,
-                                 *self._pending])
+        """Everything a resumed run needs on a model freshly built from the same scene: the
+        effect table's checkpoint arrays, the stress update's accumulators, the energies, time,
+        step count, the previous step, the external power and the energies pending for
+        t_{n+1}."""
+        d = {name: np.array(getattr(self, name)) for name in self.table.checkpoint()}
+        d["acc"] = np.array(self.acc)
+        d.update({f"energy_{k}": v for k, v in vars(self.energy).items()})
+        d.update(time=self.time, step_count=self.step_count, dt_prev=self.dt_prev,
+                 energy_time=self.energy_time, power=self._power,
+                 pending=np.array(self._pending))
         return d
 
     def load_state(self, d) -> None:
-        """Restore :meth:`state_dict` (into the arrays in place: views stay valid)."""
+        """Restore :meth:`state_dict` in place (``x`` and ``sig_force`` are views of dolfinx
+        arrays); then the contact candidates follow the live cells."""
         for name in self.table.checkpoint():
             getattr(self, name)[...] = d[name]
         self.acc[...] = d["acc"]
-        for f, v in zip(_ENERGY_FIELDS, d["energy"], strict=True):
-            setattr(self.energy, f, float(v))
-        self.time, steps, self.dt_prev, self._power, *pending = map(float, d["scalars"])
-        self._pending = tuple(pending)
-        self.step_count = int(steps)
+        for k in vars(self.energy):
+            setattr(self.energy, k, float(d[f"energy_{k}"]))
+        self.time, self.dt_prev = float(d["time"]), float(d["dt_prev"])
+        self.step_count = int(d["step_count"])
+        self.energy_time, self._power = float(d["energy_time"]), float(d["power"])
+        self._pending = tuple(float(p) for p in d["pending"])
         self.refresh_contact()
-
-
-_ENERGY_FIELDS = tuple(f.name for f in dataclasses.fields(Energies))

@@ -39,6 +39,7 @@ from . import physics as ph
 from .effects import PHASES, TABLE
 from .neighbors import NeighbourList
 
+
 @dataclass
 class Body:
     """A set of particles of one material.
