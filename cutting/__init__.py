@@ -2,7 +2,8 @@
 
 Units (:mod:`cutting.units`), materials (:mod:`cutting.material`), pointwise laws written once
 for both engines (:mod:`cutting.laws`), the tool and its signed distance (:mod:`cutting.tool`),
-effects (:mod:`cutting.effects`), scenes (:mod:`cutting.scene`), the result format
+effects (:mod:`cutting.effects`), scenes (:mod:`cutting.scene`; read by :mod:`cutting.scene_io`,
+written by :mod:`cutting.scene_toml`), chip measurements (:mod:`cutting.chip`), the result format
 (:mod:`cutting.results`), steady-state detection (:mod:`cutting.steady`) and closed-form cutting
 theories (:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
 """
@@ -10,18 +11,8 @@ theories (:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
 from .effects import REGISTRY as EFFECTS
 from .errors import SceneError
 from .material import AL6061_T6, TOOL_STEEL, Material
-from .scene import (
-                    FEMSettings,
-                    Outputs,
-                    Process,
-                    Resolution,
-                    Scene,
-                    SPHSettings,
-                    Workpiece,
-                    Zone,
-                    builtin_names,
-                    load,
-)
+from .scene import FEMSettings, Outputs, Process, Resolution, Scene, SPHSettings, Workpiece, Zone
+from .scene_io import builtin_names, load
 from .tool import Tool
 
 __all__ = ["AL6061_T6", "EFFECTS", "FEMSettings", "Material", "Outputs", "Process",

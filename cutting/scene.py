@@ -1,4 +1,4 @@
-"""The scene: one orthogonal-cutting problem, read by both engines.
+"""The scene: one orthogonal-cutting problem, read by both engines (the model).
 
 A scene is a TOML file (see ``cutting/scenes/baseline.toml``, a commented template) with the
 tables ``[material]``, ``[tool]``, ``[workpiece]``, ``[process]``, ``[resolution]``,
@@ -7,32 +7,38 @@ tables ``[material]``, ``[tool]``, ``[workpiece]``, ``[process]``, ``[resolution
 held in SI. ``base = "NAME"`` (a built-in name or a path relative to the file) starts from
 another scene and overrides what the file says (tables merge key by key; arrays are replaced).
 
-:func:`load` reads, merges ``--set`` overrides (``key.path=value``, parsed as a TOML value, else
-as a string) and validates: every problem raises one :class:`~cutting.errors.SceneError` that
-names the file and the key path. The result is a frozen :class:`Scene` with a stable content
-hash (:attr:`Scene.hash`) for caching; :meth:`Scene.to_toml` writes the resolved scene in SI,
-which :func:`load` reads back to the same hash.
+This module holds the frozen dataclasses — :class:`Workpiece`, :class:`Process`, :class:`Zone`,
+:class:`Resolution`, :class:`Outputs`, :class:`SPHSettings`, :class:`FEMSettings` and
+:class:`Scene` — which validate themselves in ``__post_init__``, so a scene built in Python is
+checked exactly like one read from a file. Reading, ``base`` merging and ``--set`` overrides are
+in :mod:`cutting.scene_io`, writing TOML in :mod:`cutting.scene_toml`; their public functions
+(:func:`~cutting.scene_io.load`, :func:`~cutting.scene_io.read_raw`,
+:func:`~cutting.scene_io.from_raw`, :func:`~cutting.scene_io.apply_overrides`,
+:func:`~cutting.scene_io.parse_override`, :func:`~cutting.scene_io.builtin_names`,
+:func:`~cutting.scene_io.builtin_path`, :func:`~cutting.scene_toml.dumps_toml`) are reachable
+from here too (``from cutting import scene as sc; sc.load("baseline")``).
+
+:func:`~cutting.scene_io.load` reads, merges ``--set`` overrides (``key.path=value``, parsed as
+a TOML value, else as a string) and validates: every problem raises one
+:class:`~cutting.errors.SceneError` that names the file and the key path. The result is a frozen
+:class:`Scene` with a stable content hash (:attr:`Scene.hash`) for caching; :meth:`Scene.to_toml`
+writes the resolved scene in SI, which :func:`~cutting.scene_io.load` reads back to the same
+hash.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import functools
 import hashlib
 import json
-import math
-import tomllib
 from dataclasses import dataclass
-from importlib import resources
-from pathlib import Path
 
 from . import effects as fx
-from . import material as mat
 from . import spec
-from . import tool as tl
 from .errors import SceneError
 from .material import Material
+from .scene_toml import dumps_toml
 from .tool import Tool
 
 HASH_VERSION = "cutbench-scene-1"
@@ -258,6 +264,8 @@ class Scene:
 
     def with_resolution(self, cells_across_t0: int) -> Scene:
         """The same scene at another resolution (validated)."""
+        from .scene_io import apply_overrides
+
         return apply_overrides(self, [f"resolution.cells_across_t0={int(cells_across_t0)}"])
 
     # -- identity ---------------------------------------------------------------------------
@@ -295,7 +303,8 @@ class Scene:
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
     def to_toml(self) -> str:
-        """The resolved scene as TOML (SI); :func:`load` reads it back to the same hash."""
+        """The resolved scene as TOML (SI); :func:`~cutting.scene_io.load` reads it back to the
+        same hash."""
         return dumps_toml(self.to_dict())
 
 
@@ -322,255 +331,15 @@ def _effects_dump(table: dict) -> dict:
     return {name: (dict(params) if params else True) for name, params in table.items()}
 
 
-# --------------------------------------------------------------------------------------------
-# Reading
-
-_TOP_KEYS = ("base", "name", "description", "material", "tool", "workpiece", "process",
-             "resolution", "effects", "sph", "fem", "outputs")
+_IO_NAMES = ("load", "read_raw", "from_raw", "apply_overrides", "parse_override", "builtin_names",
+             "builtin_path")
 
 
-def builtin_names() -> list[str]:
-    """Names of the built-in scenes (the TOML files shipped in ``cutting/scenes``)."""
-    root = resources.files("cutting.scenes")
-    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+def __getattr__(name: str):
+    """``sc.load`` and the other readers of :mod:`cutting.scene_io`, imported on first use
+    (scene_io builds Scenes, so it imports this module, not the other way round)."""
+    if name in _IO_NAMES:
+        from . import scene_io
 
-
-def builtin_path(name: str) -> Path:
-    return Path(str(resources.files("cutting.scenes") / f"{name}.toml"))
-
-
-def _read_toml(path: Path, label: str) -> dict:
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise SceneError("no such file", file=label) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"not valid TOML: {exc}", file=label) from None
-    except OSError as exc:
-        raise SceneError(f"cannot read: {exc.strerror}", file=label) from None
-
-
-def _locate(ref: str, relative_to: Path | None = None) -> tuple[Path, str]:
-    """A scene reference (built-in name or path) to (path, label for messages)."""
-    p = Path(ref)
-    if relative_to is not None and not p.is_absolute():
-        cand = relative_to.parent / p
-        if cand.suffix == ".toml" or cand.exists():
-            return cand, str(cand)
-    if p.suffix == ".toml" or p.exists():
-        return p, str(p)
-    if ref in builtin_names():
-        return builtin_path(ref), f"{ref} (built-in {builtin_path(ref)})"
-    raise SceneError(f"no scene file or built-in scene named {ref!r} "
-                     f"(built-ins: {', '.join(builtin_names())})", file=ref)
-
-
-def _merge(base: dict, over: dict) -> dict:
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
-        else:
-            out[k] = copy.deepcopy(v)
-    return out
-
-
-def read_raw(ref: str, *, _seen: tuple = ()) -> tuple[dict, str]:
-    """The merged raw table of a scene (its ``base`` chain resolved) and its label."""
-    path, label = _locate(ref, Path(_seen[-1]) if _seen else None)
-    key = str(path.resolve())
-    if key in _seen:
-        raise SceneError("base chain loops back to this file", file=label, key="base")
-    raw = _read_toml(path, label)
-    if "base" in raw:
-        if not isinstance(raw["base"], str):
-            raise SceneError("expected a scene name or path", file=label, key="base")
-        try:
-            _locate(raw["base"], path)
-        except SceneError as exc:
-            raise SceneError(exc.message, file=label, key="base") from None
-        parent, _ = read_raw(raw["base"], _seen=(*_seen, key))
-        raw = _merge(parent, {k: v for k, v in raw.items() if k != "base"})
-    return raw, label
-
-
-def parse_override(item: str) -> tuple[list[str], object]:
-    """``"tool.rake=-45 deg"`` → (["tool", "rake"], "-45 deg"); the value is read as a TOML
-    value if it is one (numbers, booleans, quoted strings, inline tables), else as a string."""
-    if "=" not in item:
-        raise SceneError(f"expected key.path=value, got {item!r}", file="--set")
-    key, _, text = item.partition("=")
-    key = key.strip()
-    if not key or any(not part for part in key.split(".")):
-        raise SceneError(f"bad key path in {item!r}", file="--set")
-    text = text.strip()
-    try:
-        value = tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = text
-    return key.split("."), value
-
-
-def _set_path(raw: dict, path: list[str], value, item: str):
-    node = raw
-    for part in path[:-1]:
-        nxt = node.get(part)
-        if nxt is None or nxt is True:
-            nxt = node[part] = {}
-        if not isinstance(nxt, dict):
-            raise SceneError(f"{'.'.join(path)}: {part!r} is not a table", file="--set")
-        node = nxt
-    node[path[-1]] = value
-
-
-def from_raw(raw: dict, label: str, overrides=()) -> Scene:
-    """Validate a raw (merged) table into a :class:`Scene`; ``overrides`` as for :func:`load`."""
-    raw = copy.deepcopy(raw)
-    set_keys = set()
-    for item in overrides:
-        path, value = parse_override(item)
-        _set_path(raw, path, value, item)
-        set_keys.add(".".join(path))
-    try:
-        return _build_scene(raw, label)
-    except SceneError as exc:
-        if exc.key and any(exc.key == k or exc.key.startswith(k + ".") for k in set_keys):
-            raise SceneError(exc.message, file=f"{label} (--set {exc.key})", key=exc.key) from None
-        raise
-
-
-def _section(raw, key, label, required=True):
-    if key not in raw:
-        if required:
-            raise SceneError("missing table", file=label, key=key)
-        return {}
-    if not isinstance(raw[key], dict):
-        raise SceneError(f"expected a table, got {raw[key]!r}", file=label, key=key)
-    return raw[key]
-
-
-def _build_scene(raw: dict, label: str) -> Scene:
-    for k in raw:
-        if k not in _TOP_KEYS:
-            raise SceneError(f"unknown key (known top-level keys: {', '.join(_TOP_KEYS)})",
-                             file=label, key=k)
-
-    def part(key, fn):
-        try:
-            return fn()
-        except SceneError as exc:
-            raise exc.located(file=label, prefix=key) from None
-
-    for k in ("name", "description"):
-        if k in raw and not isinstance(raw[k], str):
-            raise SceneError("expected a string", file=label, key=k)
-    name = raw.get("name")
-    if not name:
-        raise SceneError("missing key (the scene's name)", file=label, key="name")
-
-    effects_raw = _section(raw, "effects", label, False)
-    sph_raw = dict(_section(raw, "sph", label, False))
-    fem_raw = dict(_section(raw, "fem", label, False))
-    tool_raw = dict(_section(raw, "tool", label))
-    workpiece_raw = _section(raw, "workpiece", label)
-    process_raw = _section(raw, "process", label)
-    res_raw = dict(_section(raw, "resolution", label))
-    outputs_raw = _section(raw, "outputs", label, False)
-    if "material" not in raw:
-        raise SceneError("missing table", file=label, key="material")
-
-    shared = part("effects", lambda: fx.parse_table(effects_raw, engine=None, prefix=""))
-    sph_fx = part("sph", lambda: fx.parse_table(sph_raw.pop("effects", {}), engine="sph",
-                                                prefix="effects"))
-    fem_fx = part("fem", lambda: fx.parse_table(fem_raw.pop("effects", {}), engine="fem",
-                                                prefix="effects"))
-    material = part("material", lambda: mat.from_table(raw["material"]))
-    tool_mat = part("tool.material", lambda: mat.from_table(tool_raw.pop("material",
-                                                                         "tool-steel")))
-    tool = part("tool", lambda: tl.from_table(tool_raw, tool_mat,
-                                              elastic="elastic_tool" in shared))
-    workpiece = part("workpiece", lambda: spec.build(Workpiece, workpiece_raw))
-    process = part("process", lambda: spec.build(Process, process_raw))
-    grading_raw = res_raw.pop("grading", [])
-    if not isinstance(grading_raw, list):
-        raise SceneError("expected an array of tables ([[resolution.grading]])", file=label,
-                         key="resolution.grading")
-    zones = tuple(part(f"resolution.grading[{k}]", lambda z=z: spec.build(Zone, z))
-                  for k, z in enumerate(grading_raw))
-    resolution = part("resolution", lambda: spec.build(Resolution, res_raw, grading=zones))
-    outputs = part("outputs", lambda: spec.build(Outputs, outputs_raw))
-    sph = part("sph", lambda: spec.build(SPHSettings, sph_raw))
-    fem = part("fem", lambda: spec.build(FEMSettings, fem_raw))
-    return Scene(name=name, description=raw.get("description", ""), material=material,
-                 tool=tool, workpiece=workpiece, process=process, resolution=resolution,
-                 effects=shared, sph_effects=sph_fx, fem_effects=fem_fx, sph=sph, fem=fem,
-                 outputs=outputs, source=label)
-
-
-def load(ref: str | Path, overrides=()) -> Scene:
-    """Load a scene from a TOML path or a built-in name, apply ``--set`` style ``overrides``
-    (``"key.path=value"``), validate, and return the frozen :class:`Scene`."""
-    raw, label = read_raw(str(ref))
-    return from_raw(raw, label, overrides)
-
-
-def apply_overrides(scene: Scene, overrides) -> Scene:
-    """``scene`` with ``--set`` style overrides applied (validated anew)."""
-    return from_raw(scene.to_dict(), scene.source or scene.name, overrides)
-
-
-# --------------------------------------------------------------------------------------------
-# Writing TOML (the subset the resolved scene uses: tables, arrays of tables, scalars)
-
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if not math.isfinite(v):
-            raise ValueError(f"cannot write {v!r} to TOML")
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, dict):
-        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
-def _toml_key(k: str) -> str:
-    return k if k.replace("_", "").replace("-", "").isalnum() and k.isascii() else json.dumps(k)
-
-
-def dumps_toml(d: dict) -> str:
-    """Serialise a nested dict to TOML (tables and arrays of tables as sections)."""
-    lines: list[str] = []
-
-    def emit(table: dict, path: list[str]):
-        scalars = {k: v for k, v in table.items()
-                   if not isinstance(v, dict) and not _is_table_array(v)}
-        subs = {k: v for k, v in table.items() if isinstance(v, dict)}
-        arrays = {k: v for k, v in table.items() if _is_table_array(v)}
-        if path and (scalars or not (subs or arrays)):
-            lines.append("")
-            lines.append(f"[{'.'.join(map(_toml_key, path))}]")
-        for k, v in scalars.items():
-            lines.append(f"{_toml_key(k)} = {_toml_value(v)}")
-        for k, v in arrays.items():
-            for item in v:
-                lines.append("")
-                lines.append(f"[[{'.'.join(map(_toml_key, [*path, k]))}]]")
-                for ik, iv in item.items():
-                    lines.append(f"{_toml_key(ik)} = {_toml_value(iv)}")
-        for k, v in subs.items():
-            emit(v, [*path, k])
-
-    emit(d, [])
-    return "\n".join(lines).lstrip("\n") + "\n"
-
-
-def _is_table_array(v) -> bool:
-    return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
+        return getattr(scene_io, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
