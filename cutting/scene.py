@@ -192,11 +192,11 @@ class Scene:
         if self.tool.elastic != ("elastic_tool" in self.effects):
             raise SceneError("tool.elastic must agree with the elastic_tool effect",
                              key="effects.elastic_tool", file=src)
-        needs_plastic = {"plasticity", "failure", "element_deletion"}
         listed = set(self.effects) | set(self.sph_effects) | set(self.fem_effects)
-        if listed & needs_plastic and not self.material.plastic:
+        needs_plastic = {n for n in listed if n == "plasticity" or "plasticity" in requires_all(n)}
+        if needs_plastic and not self.material.plastic:
             raise SceneError(f"material {self.material.name!r} has no flow law, but the scene "
-                             f"asks for {', '.join(sorted(listed & needs_plastic))}",
+                             f"asks for {', '.join(sorted(needs_plastic))}",
                              key="material", file=src)
         if "failure" in listed and self.material.critical_tearing is None:
             raise SceneError("the failure effect needs material.critical_tearing",
@@ -329,6 +329,21 @@ def _canonical(x):
 
 def _effects_dump(table: dict) -> dict:
     return {name: (dict(params) if params else True) for name, params in table.items()}
+
+
+def requires_all(name: str) -> frozenset[str]:
+    """Every effect that effect ``name`` needs, directly or through the effects it needs (the
+    transitive closure of ``requires`` in :data:`cutting.effects.REGISTRY`); empty for a name
+    the registry lacks. A scene listing an effect that needs ``plasticity`` (``failure``,
+    ``element_deletion``) needs a material with a flow law."""
+    seen: set[str] = set()
+    todo = list(fx.REGISTRY[name].requires) if name in fx.REGISTRY else []
+    while todo:
+        req = todo.pop()
+        if req not in seen:
+            seen.add(req)
+            todo += fx.REGISTRY[req].requires if req in fx.REGISTRY else ()
+    return frozenset(seen)
 
 
 _IO_NAMES = ("load", "read_raw", "from_raw", "apply_overrides", "parse_override", "builtin_names",
