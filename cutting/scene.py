@@ -242,16 +242,10 @@ class Scene:
         """(x_min, x_max, y_min, y_max) of the workpiece at t = 0 [m].
 
         Its front face stands one fine spacing ahead of the tool's foremost point below the
-        top surface, so cutting starts at once without initial overlap.
+        top surface (:meth:`cutting.tool.Tool.foremost_x_below` at y = t0), so cutting starts at
+        once without initial overlap.
         """
-        poly = self.tool.polygon(64)
-        low = poly[poly[:, 1] <= self.t0 + 1e-15]
-        # the rake face may lean forward: its x at y = t0 also counts
-        a = self.tool.corners()
-        d = a["P2"] - a["t_rake"]
-        x_at_t0 = a["t_rake"][0] + d[0] * (self.t0 - a["t_rake"][1]) / d[1]
-        front = min(float(low[:, 0].min()) if len(low) else 0.0, x_at_t0, 0.0)
-        x_max = front - self.fine_spacing
+        x_max = self.tool.foremost_x_below(self.t0) - self.fine_spacing
         return (x_max - self.workpiece.length, x_max, self.t0 - self.workpiece.height, self.t0)
 
     def estimated_cells(self) -> int:

@@ -134,6 +134,28 @@ class Tool:
         pts += [c["P1"], c["P3"], c["P2"]]
         return np.array(pts)
 
+    def foremost_x_below(self, y: float, n_arc: int = 64) -> float:
+        """The smallest x [m] of the tool at or below height ``y`` (≥ 0): where a workpiece
+        whose top surface is at ``y`` must end to stand clear of the tool.
+
+        The minimum of three candidates: the tip reference point (the origin, the tool's lowest
+        point), the outline vertices at or below ``y`` (:meth:`polygon` with the fillet sampled
+        by ``n_arc`` points), and the rake-face line at ``y`` — the face may lean forward (α < 0),
+        so its foremost point below ``y`` is where it crosses ``y``, between two vertices::
+
+            x_rake(y) = x_t + (y − y_t) · (x_P2 − x_t) / (y_P2 − y_t)      (= x_t + (y − y_t) tan α)
+
+        through the rake tangent point t = (x_t, y_t) (the sharp corner without a fillet) and the
+        top of the rake face P2. Below t the line runs ahead of the fillet, which lies inside
+        the wedge, so the result never falls behind the outline by more than the arc sampling.
+        """
+        poly = self.polygon(n_arc)
+        low = poly[poly[:, 1] <= y + 1e-15]
+        a = self.corners()
+        d = a["P2"] - a["t_rake"]
+        x_rake = a["t_rake"][0] + d[0] * (y - a["t_rake"][1]) / d[1]
+        return min(float(low[:, 0].min()) if len(low) else 0.0, x_rake, 0.0)
+
     def sdf(self, points) -> tuple[np.ndarray, np.ndarray]:
         """Signed distance [m] (negative inside) and outward unit normal at ``points`` (n, 2)."""
         p = np.atleast_2d(np.asarray(points, dtype=float))
