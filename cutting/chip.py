@@ -6,6 +6,12 @@ in contact with the rake face; ``t_c`` is the 98th percentile of their distance 
 face line plus half a spacing (points are cell centres). Then the chip thickness ratio
 ``r = t0 / t_c`` and the shear angle of the shear-plane model ``tan φ = r cos α / (1 − r sin α)``.
 
+:func:`chip_measures` is the measurement of a scene, used by the SPH run summary and the figure
+studies alike: the rake face is the line at the rake angle α through the tool's sharp corner
+(``Tool.corners()["sharp"]``: the tip of a sharp tool; with a fillet, the point outside it where
+the two faces, extended, meet), which is also the origin of ``a … b``; t0 and the spacing are the
+scene's depth of cut and fine spacing.
+
 Stagnation zone: workpiece points within ``radius`` of the tip moving slower than ``frac`` × the
 cutting speed (the tool is fixed, so these points stand still against it); its area is their
 count × spacing².
@@ -46,6 +52,18 @@ def chip_ratio_and_shear_angle(t0: float, tc: float | None, rake: float):
     r = t0 / tc
     phi = math.atan2(r * math.cos(rake), 1.0 - r * math.sin(rake))
     return r, phi
+
+
+def chip_measures(points, scene) -> dict:
+    """Chip thickness t_c [m], ratio r = t0/t_c and shear angle φ [deg] of the workpiece
+    ``points`` (n, 2) of ``scene``, measured from the rake-face line through the tool's sharp
+    corner; None values when no chip has formed yet. Keys: ``chip_thickness``,
+    ``chip_thickness_ratio``, ``shear_angle_deg``."""
+    rake, t0 = scene.tool.rake, scene.t0
+    tc = chip_thickness(points, rake, t0, scene.fine_spacing, origin=scene.tool.corners()["sharp"])
+    r, phi = chip_ratio_and_shear_angle(t0, tc, rake)
+    return {"chip_thickness": tc, "chip_thickness_ratio": r,
+            "shear_angle_deg": None if phi is None else float(np.degrees(phi))}
 
 
 def stagnation_area(points, velocity, speed: float, spacing: float, *, radius: float,

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cutting.chip import chip_ratio_and_shear_angle, chip_thickness
+from cutting import chip
 
 from .engine import Body, Simulation
 
@@ -81,12 +81,5 @@ def build(scene) -> Simulation:
 
 
 def chip_measures(sim, scene) -> dict:
-    """Chip thickness t_c, ratio r = t0/t_c and shear angle φ of the workpiece particles, by the
-    shared measurement of :mod:`cutting.chip` (rake face through the tool's sharp corner);
-    None values when no chip has formed yet."""
-    c = scene.tool.corners()
-    pts = sim.x[sim.body == sim.work]
-    tc = chip_thickness(pts, scene.tool.rake, scene.t0, scene.fine_spacing, origin=c["sharp"])
-    r, phi = chip_ratio_and_shear_angle(scene.t0, tc, scene.tool.rake)
-    return {"chip_thickness": tc, "chip_thickness_ratio": r,
-            "shear_angle_deg": None if phi is None else float(np.degrees(phi))}
+    """:func:`cutting.chip.chip_measures` of the simulation's workpiece particles (t_c, r, φ)."""
+    return chip.chip_measures(sim.x[sim.body == sim.work], scene)

@@ -1,9 +1,10 @@
 """SPH figure studies of SAND97-1961: rake × feed (Fig. 3), −45° rake (Fig. 4) and mesh
 refinement at +30° rounded tip and −30° (Figs. 5, 6).
 
-Chip measurements (:mod:`studies.chip`) are taken on the last frame of each run: chip thickness
-normal to the rake face, chip ratio r = t0/t_c, shear angle from r, stagnation area in front of
-the tip; cleavage lines (spurious separations) in the substrate below the tool for Fig. 4.
+Chip measurements (:mod:`cutting.chip`) are taken on the last frame of each run, the same way as
+the SPH run summary takes them: chip thickness normal to the rake face, chip ratio r = t0/t_c,
+shear angle from r, stagnation area in front of the tip; cleavage lines (spurious separations)
+in the substrate below the tool for Fig. 4.
 """
 
 from __future__ import annotations
@@ -14,32 +15,29 @@ import numpy as np
 
 from cutting import scene as sc
 from cutting import theory
-from cutting.chip import chip_ratio_and_shear_angle, chip_thickness, cleavage_lines, stagnation_area
+from cutting.chip import chip_measures, cleavage_lines, stagnation_area
 from studies import plots
 from studies.base import Study, level_scene
 from studies.frames import draw, last_frame
 from studies.runner import Case
 
 
-def measure(c: Case, s: dict, root) -> dict:
-    """Chip thickness, ratio, shear angle and stagnation area of a finished case."""
+def measure(c: Case, root) -> dict:
+    """:func:`cutting.chip.chip_measures` (t_c, r, φ) and the stagnation area [mm²] of a
+    finished case, on its last frame; None values without a frame."""
     fr = last_frame(c.folder(root))
-    out = {"tc": None, "r": None, "phi": None, "stagnation_mm2": None}
     if fr is None:
-        return out
+        return {"chip_thickness": None, "chip_thickness_ratio": None, "shear_angle_deg": None,
+                "stagnation_mm2": None}
     scene = c.scene
     wp = fr.point_data.get("body", np.zeros(len(fr.points))) == 0
     pts = fr.points[wp]
-    # the rake-face line through the tool's sharp corner, as the SPH summary measures it
-    tc = chip_thickness(pts, scene.tool.rake, scene.t0, scene.fine_spacing,
-                        origin=scene.tool.corners()["sharp"])
-    r, phi = chip_ratio_and_shear_angle(scene.t0, tc, scene.tool.rake)
     vel = fr.point_data.get("velocity")
     stag = None
     if vel is not None:
         stag = stagnation_area(pts, vel[wp], scene.process.cutting_speed, scene.fine_spacing,
                                radius=1.5 * scene.t0) * 1e6
-    return {"tc": tc, "r": r, "phi": phi, "stagnation_mm2": stag, "frame": fr}
+    return {**chip_measures(pts, scene), "stagnation_mm2": stag}
 
 
 def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis", zoom=None,
@@ -83,18 +81,17 @@ class Fig3(Study):
             s = done.get(c)
             if s is None:
                 continue
-            m = measure(c, s, root)
+            m = measure(c, root)
             th = theory.for_scene(c.scene)
             mer, ls = th["merchant"], th["lee_shaffer"]
             st = s.get("steady") or {}
             items.append((c, s, c.label))
             rows.append([c.label, s.get("status"), st.get("Fc", math.nan) / 1e3,
                          st.get("Ft", math.nan) / 1e3, mer["Fc"] / 1e3,
-                         ls["Fc"] / 1e3 if ls else None, m["r"], mer["r"],
-                         ls["r"] if ls else None,
-                         math.degrees(m["phi"]) if m["phi"] else None,
+                         ls["Fc"] / 1e3 if ls else None, m["chip_thickness_ratio"], mer["r"],
+                         ls["r"] if ls else None, m["shear_angle_deg"],
                          math.degrees(mer["phi"]), math.degrees(ls["phi"]) if ls else None])
-            head[c.scene.name] = {"Fc": st.get("Fc"), "r": m["r"]}
+            head[c.scene.name] = {"Fc": st.get("Fc"), "r": m["chip_thickness_ratio"]}
         _image_grid(rep, "fig3_grid.png", "Chips at the end of the cut: rake +30°, 0°, −30° "
                     "(rows) × t0 = 0.005, 0.010, 0.020 in (columns), coloured by ε̄p", items,
                     root, 3)
@@ -170,15 +167,16 @@ class Refinement(Study):
             s = done.get(c)
             if s is None:
                 continue
-            m = measure(c, s, root)
+            m = measure(c, root)
+            tc, r = m["chip_thickness"], m["chip_thickness_ratio"]
             st = s.get("steady") or {}
             items.append((c, s, c.label))
             rows.append([c.scene.resolution.cells_across_t0, s.get("n_particles"),
-                         s.get("status"), m["tc"] / c.scene.t0 if m["tc"] else None, m["r"],
-                         math.degrees(m["phi"]) if m["phi"] else None, m["stagnation_mm2"],
+                         s.get("status"), tc / c.scene.t0 if tc else None, r,
+                         m["shear_angle_deg"], m["stagnation_mm2"],
                          st.get("Fc", math.nan) / 1e3, st.get("Ft", math.nan) / 1e3,
                          s.get("wall_time_s")])
-            head[c.label] = {"r": m["r"], "stagnation_mm2": m["stagnation_mm2"]}
+            head[c.label] = {"r": r, "stagnation_mm2": m["stagnation_mm2"]}
         _image_grid(rep, f"{self.name}_refinement.png", f"{self.scene_name} at three "
                     "resolutions, coloured by ε̄p", items, root, 3)
         rep.table(self.name, ["cells across t0", "particles", "status", "t_c / t0",
