@@ -83,13 +83,11 @@ def main():
               + "   " + ", ".join(f"{x:.2f}" for x in rel) + f"   ({mem:.0f} B/particle)")
     print()
     print("Time per step at ≈ 20k particles with each effect off (2 threads)")
-    from studies.effect_cost import without
-
     base = scene_for(20_000)
     tps0, n0, _ = time_steps(base, max_threads)
     print(f"  {'all on':28s} {1e3 * tps0:8.2f} ms/step  ({n0} particles)")
     for name in base.effects_for("sph"):
-        s = without(base, "sph", name)
+        s = base.without_effect("sph", name)
         tps, n, _ = time_steps(s, max_threads, min_seconds=2.0)
         print(f"  {'no ' + name:28s} {1e3 * tps:8.2f} ms/step  ({100 * (tps - tps0) / tps0:+.0f} %, "
               f"{n} particles)")

@@ -262,6 +262,21 @@ class Scene:
 
         return apply_overrides(self, [f"resolution.cells_across_t0={int(cells_across_t0)}"])
 
+    def without_effect(self, method: str, name: str) -> Scene:
+        """The scene with effect ``name`` off for ``method``, and every effect that needs it
+        (:func:`requires_all`) off wherever it is listed, so the scene stays valid for both
+        methods: a shared effect (in ``[effects]``) goes off for every method, its dependents
+        in every table; a method's own effect goes off in ``[method.effects]`` only."""
+        from .scene_io import apply_overrides
+
+        tables = {"effects": self.effects, "sph.effects": self.sph_effects,
+                  "fem.effects": self.fem_effects}
+        where = "effects" if name in self.effects else f"{method}.effects"
+        sets = [f"{where}.{name}=false"]
+        for tname in (tables if where == "effects" else (where,)):
+            sets += [f"{tname}.{n}=false" for n in tables[tname] if name in requires_all(n)]
+        return apply_overrides(self, sets)
+
     # -- identity ---------------------------------------------------------------------------
     def to_dict(self) -> dict:
         """The resolved scene as a TOML-ready dict in SI (quantities as '<value> <SI unit>')."""

@@ -1,40 +1,19 @@
 """Study ``effect_cost``: the time per step of each effect and what it changes in Fc.
 
 The ``baseline`` at one resolution, per method: every effect on, then each effect switched off
-in turn (with the effects that need it: switching off ``plasticity`` also drops ``failure`` and
-``element_deletion``). Reported: time per step, its change against all-on, and the change of
-the steady Fc.
+in turn, with the effects that need it (:meth:`cutting.scene.Scene.without_effect`: switching
+off ``plasticity`` also drops ``failure`` and ``element_deletion``). Reported: time per step, its
+change against all-on, and the change of the steady Fc.
 """
 
 from __future__ import annotations
 
-from cutting import effects as fx
-from cutting import scene as sc
 from studies import plots
 from studies.base import Study, level_scene
 from studies.fig7 import SCENES
 from studies.runner import Case
 
 RESOLUTION = {"quick": 6, "full": 16}
-
-
-def without(scene, method, name):
-    """``scene`` with effect ``name`` off for ``method``, and every effect that needs it off
-    wherever it is listed (so the scene stays valid for both methods)."""
-    tables = {"effects": scene.effects, "sph.effects": scene.sph_effects,
-              "fem.effects": scene.fem_effects}
-    where = "effects" if name in scene.effects else f"{method}.effects"
-    sets = [f"{where}.{name}=false"]
-    if where == "effects":  # a shared effect: its dependents go too, in every table
-        for tname, table in tables.items():
-            for n in table:
-                if name in fx.REGISTRY[n].requires:
-                    sets.append(f"{tname}.{n}=false")
-    else:
-        for n in tables[where]:
-            if name in fx.REGISTRY[n].requires:
-                sets.append(f"{where}.{n}=false")
-    return sc.apply_overrides(scene, sets)
 
 
 class EffectCost(Study):
@@ -48,7 +27,7 @@ class EffectCost(Study):
             base = level_scene(SCENES[m], level, RESOLUTION[level])
             out.append(Case(base, m, "all on"))
             for name in base.effects_for(m):
-                out.append(Case(without(base, m, name), m, f"no {name}"))
+                out.append(Case(base.without_effect(m, name), m, f"no {name}"))
         return out
 
     def write(self, rep, done, root, level):
