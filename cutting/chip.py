@@ -75,17 +75,6 @@ def stagnation_area(points, velocity, speed: float, spacing: float, *, radius: f
     return float(sel.sum() * spacing**2)
 
 
-def nearest_counts(points, radius: float, chunk: int = 2048) -> np.ndarray:
-    """Number of other points within ``radius`` of each point (chunked brute force)."""
-    p = np.asarray(points, float)
-    out = np.zeros(len(p), dtype=np.int64)
-    r2 = radius * radius
-    for i in range(0, len(p), chunk):
-        d2 = np.sum((p[i:i + chunk, None, :] - p[None, :, :]) ** 2, axis=-1)
-        out[i:i + chunk] = (d2 <= r2).sum(axis=1) - 1
-    return out
-
-
 def cleavage_lines(points, spacing: float, region, *, min_length: float = 4.0):
     """Spurious separations (cleavage lines) inside a block of substrate particles.
 

@@ -1,7 +1,8 @@
 """Field specifications shared by the frozen configuration dataclasses and the TOML loader.
 
 Each configuration field is declared once, with its unit, range and one-line meaning
-(:func:`quantity`, :func:`number`, :func:`integer`, :func:`choice`, :func:`flag`). The same
+(:func:`quantity`, :func:`number`, :func:`integer`, :func:`text`, :func:`flag`, and
+:func:`nested` for a sub-table its owner reads). The same
 declaration drives
 
 * validation in ``__post_init__`` (:func:`check`), so a dataclass built in Python is checked
@@ -46,11 +47,6 @@ def integer(doc: str, default=_MISSING, **bounds):
     return _field("integer", doc, default, **bounds)
 
 
-def choice(doc: str, options: tuple[str, ...], default=_MISSING):
-    """A string from a fixed set."""
-    return _field("choice", doc, default, options=options)
-
-
 def text(doc: str, default=_MISSING):
     """Free text (names, descriptions)."""
     return _field("text", doc, default)
@@ -82,8 +78,6 @@ def check_value(name: str, value, meta: dict):
             raise SceneError(f"expected an integer, got {value!r}", key=name)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise SceneError(f"expected a number, got {value!r}", key=name)
-        if kind == "integer" and not isinstance(value, int):
-            raise SceneError(f"expected an integer, got {value!r}", key=name)
         if not math.isfinite(value):
             raise SceneError(f"must be finite, got {value!r}", key=name)
         for op, test, word in (("gt", lambda a, b: a > b, ">"), ("ge", lambda a, b: a >= b, ">="),
@@ -91,10 +85,6 @@ def check_value(name: str, value, meta: dict):
             if op in meta and not test(value, meta[op]):
                 raise SceneError(f"must be {word} {_fmt(meta[op], meta)}, got {_fmt(value, meta)}",
                                  key=name)
-    elif kind == "choice":
-        if value not in meta["options"]:
-            raise SceneError(f"must be one of {', '.join(map(repr, meta['options']))}, "
-                             f"got {value!r}", key=name)
     elif kind == "text":
         if not isinstance(value, str):
             raise SceneError(f"expected a string, got {value!r}", key=name)
@@ -166,7 +156,7 @@ def dump(obj) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         meta = f.metadata
-        if "kind" not in meta or meta["kind"] == "nested" or meta.get("derived"):
+        if "kind" not in meta or meta["kind"] == "nested":
             continue
         value = getattr(obj, f.name)
         if value is None:
@@ -174,11 +164,3 @@ def dump(obj) -> dict[str, Any]:
         out[f.name] = units.format_si(value, meta["unit"]) if meta["kind"] == "quantity" else value
     return out
 
-
-def describe(cls) -> list[tuple[str, str, str]]:
-    """(key, unit, meaning) for each declared field: used by ``cutbench show`` and the docs."""
-    rows = []
-    for f in dataclasses.fields(cls):
-        if "kind" in f.metadata:
-            rows.append((f.name, f.metadata.get("unit", ""), f.metadata["doc"]))
-    return rows

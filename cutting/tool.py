@@ -80,16 +80,6 @@ class Tool:
                                                                        c["clear_len"]):
             raise SceneError("edge radius is too large for the tool's faces", key="edge_radius")
 
-    @property
-    def wedge_angle(self) -> float:
-        """90° − α − γ [rad]."""
-        return math.pi / 2 - self.rake - self.clearance
-
-    @property
-    def tip(self) -> np.ndarray:
-        """The tool-tip reference point (the origin), about which M is taken."""
-        return np.zeros(2)
-
     def corners(self) -> dict:
         """Named points of the outline: ``tip``, ``P1`` (clearance end), ``P3`` (top back),
         ``P2`` (top of the rake face); with a fillet also ``t_clear``, ``t_rake`` (tangent
@@ -260,9 +250,7 @@ def signed_distance(g, px, py):
                 best = dd
                 bx, by = qx, qy
                 fnx, fny = rx / rho, ry / rho
-    else:
-        # sharp tip: the outline is closed by the rake and clearance segments meeting at the tip
-        pass
+    # (a sharp tip needs nothing more: the rake and clearance segments meet at the tip)
     d = math.sqrt(best)
     sign = -1.0 if inside else 1.0
     if d > 1.0e-14 * (abs(px) + abs(py) + 1.0e-300):

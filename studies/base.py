@@ -18,8 +18,6 @@ from pathlib import Path
 from cutting import results
 from studies.runner import Case, code_version, run_cases
 
-LEVELS = ("quick", "full")
-
 #: Scene overrides applied to every case of a level. Quick: mass scaling ×25 (time step ×5;
 #: ρV²/σ_y = 0.023, still quasi-static) so the whole quick report fits in minutes on 2 cores.
 LEVEL_OVERRIDES = {"quick": ("effects.mass_scaling={factor = 25}",), "full": ()}

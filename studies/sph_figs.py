@@ -130,11 +130,11 @@ class Fig4(Study):
             if fr is not None:
                 wp = fr.point_data.get("body", np.zeros(len(fr.points))) == 0
                 t0 = c.scene.t0
-                x0, x1, y0, _ = c.scene.workpiece_box()
+                y0 = c.scene.workpiece_box()[2]
                 # substrate already passed by the tool, away from the surfaces
                 region = (-c.scene.process.travel + 2 * t0, -2 * t0, y0 + 2 * t0, -0.5 * t0)
                 h = c.scene.resolution.spacing_at(-1.5 * t0, t0)
-                n_lines, lines = cleavage_lines(fr.points[wp], h, region)
+                n_lines, _ = cleavage_lines(fr.points[wp], h, region)
             st = s.get("steady") or {}
             items.append((c, s, c.label))
             rows.append([c.label, s.get("status"), st.get("Fc", math.nan) / 1e3,
