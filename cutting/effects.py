@@ -133,6 +133,21 @@ def effect(name, meaning, *, sph=None, fem=None, requires=()) -> Effect:
     return _e(name, meaning, sph=sph, fem=fem, requires=requires)
 
 
+def requires_all(name: str) -> frozenset[str]:
+    """Every effect that effect ``name`` needs, directly or through the effects it needs (the
+    transitive closure of ``requires`` in :data:`REGISTRY`); empty for a name
+    the registry lacks. A scene listing an effect that needs ``plasticity`` (``failure``,
+    ``element_deletion``) needs a material with a flow law."""
+    seen: set[str] = set()
+    todo = list(REGISTRY[name].requires) if name in REGISTRY else []
+    while todo:
+        req = todo.pop()
+        if req not in seen:
+            seen.add(req)
+            todo += REGISTRY[req].requires if req in REGISTRY else ()
+    return frozenset(seen)
+
+
 def describe() -> list[tuple[str, str, str]]:
     """(name, engines, meaning) for every registered effect."""
     return [(e.name, "+".join(e.engines), e.meaning) for e in REGISTRY.values()]

@@ -193,7 +193,7 @@ class Scene:
             raise SceneError("tool.elastic must agree with the elastic_tool effect",
                              key="effects.elastic_tool", file=src)
         listed = set(self.effects) | set(self.sph_effects) | set(self.fem_effects)
-        needs_plastic = {n for n in listed if n == "plasticity" or "plasticity" in requires_all(n)}
+        needs_plastic = {n for n in listed if n == "plasticity" or "plasticity" in fx.requires_all(n)}
         if needs_plastic and not self.material.plastic:
             raise SceneError(f"material {self.material.name!r} has no flow law, but the scene "
                              f"asks for {', '.join(sorted(needs_plastic))}",
@@ -264,7 +264,7 @@ class Scene:
 
     def without_effect(self, method: str, name: str) -> Scene:
         """The scene with effect ``name`` off for ``method``, and every effect that needs it
-        (:func:`requires_all`) off wherever it is listed, so the scene stays valid for both
+        (:func:`cutting.effects.requires_all`) off wherever it is listed, so the scene stays valid for both
         methods: a shared effect (in ``[effects]``) goes off for every method, its dependents
         in every table; a method's own effect goes off in ``[method.effects]`` only."""
         from .scene_io import apply_overrides
@@ -274,7 +274,7 @@ class Scene:
         where = "effects" if name in self.effects else f"{method}.effects"
         sets = [f"{where}.{name}=false"]
         for tname in (tables if where == "effects" else (where,)):
-            sets += [f"{tname}.{n}=false" for n in tables[tname] if name in requires_all(n)]
+            sets += [f"{tname}.{n}=false" for n in tables[tname] if name in fx.requires_all(n)]
         return apply_overrides(self, sets)
 
     # -- identity ---------------------------------------------------------------------------
@@ -338,21 +338,6 @@ def _canonical(x):
 
 def _effects_dump(table: dict) -> dict:
     return {name: (dict(params) if params else True) for name, params in table.items()}
-
-
-def requires_all(name: str) -> frozenset[str]:
-    """Every effect that effect ``name`` needs, directly or through the effects it needs (the
-    transitive closure of ``requires`` in :data:`cutting.effects.REGISTRY`); empty for a name
-    the registry lacks. A scene listing an effect that needs ``plasticity`` (``failure``,
-    ``element_deletion``) needs a material with a flow law."""
-    seen: set[str] = set()
-    todo = list(fx.REGISTRY[name].requires) if name in fx.REGISTRY else []
-    while todo:
-        req = todo.pop()
-        if req not in seen:
-            seen.add(req)
-            todo += fx.REGISTRY[req].requires if req in fx.REGISTRY else ()
-    return frozenset(seen)
 
 
 _IO_NAMES = ("load", "read_raw", "from_raw", "apply_overrides", "parse_override", "builtin_names",

@@ -85,6 +85,10 @@ def check_value(name: str, value, meta: dict):
             if op in meta and not test(value, meta[op]):
                 raise SceneError(f"must be {word} {_fmt(meta[op], meta)}, got {_fmt(value, meta)}",
                                  key=name)
+    elif kind == "choice":
+        if value not in meta["options"]:
+            raise SceneError(f"must be one of {', '.join(map(repr, meta['options']))}, "
+                             f"got {value!r}", key=name)
     elif kind == "text":
         if not isinstance(value, str):
             raise SceneError(f"expected a string, got {value!r}", key=name)
