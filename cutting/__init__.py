@@ -1,10 +1,11 @@
 """cutting — the shared orthogonal-cutting problem read by both engines.
 
 Units (:mod:`cutting.units`), materials (:mod:`cutting.material`), pointwise laws written once
-for both engines (:mod:`cutting.laws`), the tool and its signed distance (:mod:`cutting.tool`),
-effects (:mod:`cutting.effects`), scenes (:mod:`cutting.scene`), the result format
-(:mod:`cutting.results`), steady-state detection (:mod:`cutting.steady`) and closed-form cutting
-theories (:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
+for both engines (:mod:`cutting.laws`; the contact law, :mod:`cutting.contact`), the tool and its
+signed distance (:mod:`cutting.tool`), effects (:mod:`cutting.effects`), scenes
+(:mod:`cutting.scene`), the result format (:mod:`cutting.results`), steady-state detection
+(:mod:`cutting.steady`) and closed-form cutting theories (:mod:`cutting.theory`). Imports
+neither dolfinx nor the engines.
 """
 
 from .effects import REGISTRY as EFFECTS

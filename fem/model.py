@@ -36,6 +36,7 @@ import dolfinx
 import ufl
 from dolfinx import fem, la
 
+from . import contact as C
 from . import kernels as K
 
 QUADRATURE_DEGREE = 2  # 2×2 Gauss on the quadrilateral
@@ -69,7 +70,6 @@ class Options:
     deletion: tuple[str, float] | None = None     # ("eqps"|"tearing", critical; ≤0: T_crit)
     cfl: float = 0.5
     friction: float = 0.0               # Coulomb μ
-    penalty: float = 1.0                # contact penalty factor (× λ+2G of the workpiece)
 
 
 @dataclass
@@ -393,16 +393,14 @@ class ExplicitModel:
         if c is None or len(c.candidates) == 0:
             return 0.0, 0.0
         if c.kind == "rigid":
-            from cutting.tool import signed_distance
-
-            return K.contact_rigid(self.x, self.v, c.candidates, c.geometry, c.stiffness,
+            return C.contact_rigid(self.x, self.v, c.candidates, c.geometry, c.stiffness,
                                    self.opt.friction, dt, self.ft, self.f_c, self.loads_pts,
-                                   self.loads_f, signed_distance)
-        w1, e1 = K.contact_deformable(self.x, self.v, c.candidates, c.loop, c.stiffness,
+                                   self.loads_f)
+        w1, e1 = C.contact_deformable(self.x, self.v, c.candidates, c.loop, c.stiffness,
                                       self.opt.friction, dt, self.ft, self.f_c, c.gmax)
         box = np.array([self.x[c.loop, 0].min() - c.gmax, self.x[c.loop, 0].max() + c.gmax,
                         self.x[c.loop, 1].min() - c.gmax, self.x[c.loop, 1].max() + c.gmax])
-        w2, e2 = K.contact_segments(self.x, self.v, c.master_nodes, c.segments, c.stiffness,
+        w2, e2 = C.contact_segments(self.x, self.v, c.master_nodes, c.segments, c.stiffness,
                                     self.opt.friction, dt, self.ft, self.f_c, c.gmax, box)
         return w1 + w2, e1 + e2
 

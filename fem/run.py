@@ -7,13 +7,13 @@ tool) or a rigid body given by its signed-distance function. Forces on the tool 
 forces on the tool (rigid). Each history row holds the loads averaged over its sample interval
 and the energies at its end.
 
-Contact: node-to-segment penalty with Coulomb friction. The natural penalty stiffness is
-``k = ρc² = λ + 2G`` of the workpiece [N/m per unit width, per node] times
-``scene.fem.contact_penalty``; its spring limit enters the CFL step. Rigid tool: the workpiece
-nodes against :func:`cutting.tool.signed_distance`. Elastic tool: two passes — workpiece nodes
-against the tool's boundary loop, and the tool's boundary nodes against the live boundary facets
-of the workpiece (so the sharp tip cannot slip between workpiece nodes); both follow element
-deletion.
+Contact: node-to-segment penalty with Coulomb friction (the law of :mod:`cutting.contact`). The
+penalty stiffness is :func:`cutting.contact.contact_stiffness`: ``k = ρc² = λ + 2G`` of the
+softer body in contact [N/m per unit width, per node] times ``scene.fem.contact_penalty``; its
+spring limit enters the CFL step. Rigid tool: the workpiece nodes against
+:func:`cutting.tool.signed_distance`. Elastic tool: two passes — workpiece nodes against the
+tool's boundary loop, and the tool's boundary nodes against the live boundary facets of the
+workpiece (so the sharp tip cannot slip between workpiece nodes); both follow element deletion.
 
 Effects (``scene.effects_for("fem")``): ``plasticity``, ``failure`` (tearing parameter; a failed
 point keeps only compressive pressure), ``element_deletion`` (criterion ε̄p or T; for T the
@@ -33,6 +33,7 @@ import numpy as np
 from mpi4py import MPI
 
 from cutting import results
+from cutting.contact import contact_stiffness
 from cutting.progress import Progress
 from cutting.steady import steady_state
 
@@ -70,8 +71,7 @@ def options_for(scene) -> tuple[Options, list[str]]:
                   tearing="failure" in fx or tearing_delete,
                   failure="failure" in fx and not tearing_delete,
                   viscosity=visc, deletion=deletion, cfl=scene.fem.cfl,
-                  friction=scene.process.friction if "friction" in fx else 0.0,
-                  penalty=scene.fem.contact_penalty)
+                  friction=scene.process.friction if "friction" in fx else 0.0)
     return opt, notes
 
 
@@ -126,7 +126,8 @@ def build(scene):
                         model.nodes_of_facets(ft.find(fmesh.UPSTREAM)))
     model.prescribe(driven, (0, 1), (V, 0.0))
     model.driven = [driven]
-    k = opt.penalty * scene.material.p_wave_modulus  # [N/m per m width]: ρc²
+    k = contact_stiffness(scene.material, scene.tool.material if scene.tool.elastic else None,
+                          scene.fem.contact_penalty)  # [N/m per m width]: ρc² of the softer body
     info = {"driven": driven, "notes": notes, "body": body, "mass_scale": scale}
     if scene.tool.elastic:
         clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP))

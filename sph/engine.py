@@ -32,8 +32,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from cutting.contact import contact_stiffness
 from cutting.results import balance_error
 
+from . import contact as ct
 from . import physics as ph
 from .neighbors import NeighbourList
 
@@ -182,12 +184,11 @@ class Simulation:
         self.tool = names.index(tool_body) if tool_body is not None else -1
         self.mu = float(friction) if on("friction") and tool_geometry is not None else None
         if tool_geometry is not None:
-            wmat = self.bodies[self.work].material
-            mod = wmat.p_wave_modulus
-            if self.tool >= 0:
-                mod = min(mod, self.bodies[self.tool].material.p_wave_modulus)
-            self.k_contact = float(contact_penalty) * mod
+            tmat = self.bodies[self.tool].material if self.tool >= 0 else None
+            self.k_contact = contact_stiffness(self.bodies[self.work].material, tmat,
+                                               contact_penalty)
             self.fc = np.zeros((n, 2))
+            self.ft = np.zeros((n, 2)) if self.mu is not None else None
             self.cpt = np.zeros((n, 2))
             self.pen = np.zeros(n)
             self.wsum = np.zeros(n) if self.tool >= 0 else None
@@ -198,7 +199,7 @@ class Simulation:
                                       pts[:, 1].min() - r, pts[:, 1].max() + r])
         else:
             self.k_contact = 0.0
-            self.fc = self.cpt = self.pen = self.wsum = self.fric_w = None
+            self.fc = self.ft = self.cpt = self.pen = self.wsum = self.fric_w = None
         self.kernels = self._kernel_names()
         self.threads = int(threads) if threads else auto_threads(n)
         numba.set_num_threads(self.threads)
@@ -269,16 +270,18 @@ class Simulation:
                           self.c, self.A, nl.nbr, nl.nn, self.force, self.av, self.visc_w, self.R,
                           self.as_n, 1.0 / self.h_over_dx, self.other_w, dt)
         if self.tool_geometry is not None:
+            dtc = 0.0 if first else dt  # slip of the step: none before the first
             if self.tool < 0:
-                ph.rigid_contact(self.x, self.v, self.spacing, self.minert, self.body, self.work,
-                                 self.tool_geometry, self.tool_box, self.k_contact, self.mu, dt,
-                                 self.force, self.fc, self.cpt, self.pen, self.fric_w)
+                ct.rigid_contact(self.x, self.v, self.spacing, self.body, self.work,
+                                 self.tool_geometry, self.tool_box, self.k_contact, self.mu, dtc,
+                                 self.force, self.fc, self.cpt, self.pen, self.ft, self.fric_w,
+                                 self.other_w)
             else:
-                ph.body_contact(self.x, self.v, self.X, self.spacing, self.h, self.minert,
-                                self.body, self.work, self.tool, nl.xnbr, nl.xnn,
-                                self.tool_geometry, self.k_contact, self.mu, dt, self.force,
-                                self.fc, self.cpt, self.pen, self.wsum, self.fric_w)
-                ph.body_contact_reaction(self.x, self.h, self.body, self.tool, nl.xnbr, nl.xnn,
+                ct.body_contact(self.x, self.v, self.X, self.spacing, self.h, self.body,
+                                self.work, self.tool, nl.xnbr, nl.xnn, self.tool_geometry,
+                                self.k_contact, self.mu, dtc, self.force, self.fc, self.cpt,
+                                self.pen, self.wsum, self.ft, self.fric_w, self.other_w)
+                ct.body_contact_reaction(self.x, self.h, self.body, self.tool, nl.xnbr, nl.xnn,
                                          self.fc, self.wsum, self.force)
 
     def step(self):
@@ -353,7 +356,7 @@ class Simulation:
     # -- checkpoint ------------------------------------------------------------------------------
     _STATE = ("x", "v", "rho", "sig", "force", "reaction", "ext_w", "other_w", "eqps", "wp", "T",
               "failed", "visc_w", "fric_w", "pen", "fc", "cpt", "wsum", "C", "S", "R", "A", "L",
-              "vfix")
+              "vfix", "ft")
 
     def state_dict(self) -> dict:
         d = {k: getattr(self, k) for k in self._STATE if getattr(self, k) is not None}

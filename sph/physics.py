@@ -33,13 +33,7 @@ when the effect is off), ``g̃ = C_i g``.
   (failed particles excluded): blending the stress itself would relax any body under a
   sustained load (an elastic tool crept by ~2 spacings over a short cut), blending its
   increment filters the same step-to-step noise without that creep.
-* :func:`rigid_contact`, :func:`body_contact` / :func:`body_contact_reaction` — penalty contact
-  with regularised Coulomb friction against the tool's signed-distance function; for an elastic
-  tool the surface moves with the tool's displacement interpolated from its particles and the
-  reaction goes back to those particles with the same weights (momentum conserved). The
-  penalty k [N/m per m of overlap, per unit width] is ``contact_penalty`` × the P-wave modulus
-  ρc² of the softer body: a particle's contact frequency is then c/s, the same as the wave limit,
-  so the CFL step covers it (stable for contact_penalty up to ≈ 20).
+* contact with the tool: :mod:`sph.contact` (the law of :mod:`cutting.contact`).
 * :func:`kick`, :func:`drift` — the leapfrog halves; prescribed velocity components and their
   reactions (the external work).
 
@@ -62,7 +56,6 @@ from cutting.laws import (
     strain_increment,
     tearing_increment,
 )
-from cutting.tool import signed_distance
 
 from .kernel import grad_factor, w_cubic
 
@@ -378,147 +371,6 @@ def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, coef, fa
         e1 = elastic_energy_density(sig_out[i, 0], sig_out[i, 1], sig_out[i, 2], sig_out[i, 3],
                                     lam, G)
         other_w[i] -= Vi * (e1 - e0)
-
-
-@njit(cache=True)
-def _friction(vx, vy, nx, ny, fn, mu, m, dt):
-    """Regularised Coulomb force opposing the tangential slip (vx, vy)·t: magnitude μ f_n when
-    sliding; below the regularisation speed 2 μ f_n Δt / m it damps half the slip per step
-    (stick), which keeps the explicit update stable. Returns (ftx, fty, dissipation rate)."""
-    vn = vx * nx + vy * ny
-    tx = vx - vn * nx
-    ty = vy - vn * ny
-    vt = math.sqrt(tx * tx + ty * ty)
-    vreg = 2.0 * mu * fn * dt / m
-    den = max(vt, vreg)
-    if den <= 0.0:
-        return 0.0, 0.0, 0.0
-    s = -mu * fn / den
-    ftx = s * tx
-    fty = s * ty
-    return ftx, fty, -(ftx * tx + fty * ty)
-
-
-@njit(cache=True, parallel=True)
-def rigid_contact(x, v, spacing, minert, body, wbody, g, box, k, mu, dt, force, fc, cpt, pen,
-                  fric_w):
-    """Penalty contact of the particles of body ``wbody`` on the rigid tool ``g`` (its packed
-    geometry): overlap p = s_i/2 − d (d the signed distance), normal force k p n, friction
-    when ``mu`` is not None. Writes fc (force on the particle), cpt (contact point), pen."""
-    n = x.shape[0]
-    for i in prange(n):
-        fc[i, 0] = 0.0
-        fc[i, 1] = 0.0
-        pen[i] = 0.0
-        if body[i] != wbody:
-            continue
-        px = x[i, 0]
-        py = x[i, 1]
-        if px < box[0] or px > box[1] or py < box[2] or py > box[3]:
-            continue
-        d, nx, ny = signed_distance(g, px, py)
-        p = 0.5 * spacing[i] - d
-        if p <= 0.0:
-            continue
-        fn = k * p
-        fx = fn * nx
-        fy = fn * ny
-        if mu is not None:
-            ftx, fty, dis = _friction(v[i, 0], v[i, 1], nx, ny, fn, mu, minert[i], dt)
-            fx += ftx
-            fy += fty
-            fric_w[i] += dis * dt
-        force[i, 0] += fx
-        force[i, 1] += fy
-        fc[i, 0] = fx
-        fc[i, 1] = fy
-        cpt[i, 0] = px - d * nx
-        cpt[i, 1] = py - d * ny
-        pen[i] = p
-
-
-@njit(cache=True, parallel=True)
-def body_contact(x, v, X, spacing, h, minert, body, wbody, tbody, xnbr, xnn, g, k, mu, dt, force,
-                 fc, cpt, pen, wsum, fric_w):
-    """Contact of body ``wbody`` on the elastic tool body ``tbody``: the tool surface is the
-    signed-distance outline moved by the tool displacement u = Σ w_j (x_j − X_j) / Σ w_j
-    (w_j = W(r, h_j) over tool particles in reach); slip is relative to the tool velocity
-    interpolated alike. Writes the force fc on the workpiece particle and the weight sum wsum
-    for :func:`body_contact_reaction`."""
-    n = x.shape[0]
-    for i in prange(n):
-        fc[i, 0] = 0.0
-        fc[i, 1] = 0.0
-        pen[i] = 0.0
-        wsum[i] = 0.0
-        if body[i] != wbody or xnn[i] == 0:
-            continue
-        px = x[i, 0]
-        py = x[i, 1]
-        ws = 0.0
-        ux = 0.0
-        uy = 0.0
-        vx = 0.0
-        vy = 0.0
-        for kk in range(xnn[i]):
-            j = xnbr[i, kk]
-            if body[j] != tbody:
-                continue
-            ex = px - x[j, 0]
-            ey = py - x[j, 1]
-            w = w_cubic(math.sqrt(ex * ex + ey * ey), h[j])
-            ws += w
-            ux += w * (x[j, 0] - X[j, 0])
-            uy += w * (x[j, 1] - X[j, 1])
-            vx += w * v[j, 0]
-            vy += w * v[j, 1]
-        if ws <= 0.0:
-            continue
-        ux /= ws
-        uy /= ws
-        d, nx, ny = signed_distance(g, px - ux, py - uy)
-        p = 0.5 * spacing[i] - d
-        if p <= 0.0:
-            continue
-        fn = k * p
-        fx = fn * nx
-        fy = fn * ny
-        if mu is not None:
-            ftx, fty, dis = _friction(v[i, 0] - vx / ws, v[i, 1] - vy / ws, nx, ny, fn, mu,
-                                      minert[i], dt)
-            fx += ftx
-            fy += fty
-            fric_w[i] += dis * dt
-        force[i, 0] += fx
-        force[i, 1] += fy
-        fc[i, 0] = fx
-        fc[i, 1] = fy
-        cpt[i, 0] = px - d * nx
-        cpt[i, 1] = py - d * ny
-        pen[i] = p
-        wsum[i] = ws
-
-
-@njit(cache=True, parallel=True)
-def body_contact_reaction(x, h, body, tbody, xnbr, xnn, fc, wsum, force):
-    """Each tool particle gathers minus its share w_j / Σw of the contact forces it carries."""
-    n = x.shape[0]
-    for j in prange(n):
-        if body[j] != tbody:
-            continue
-        fx = 0.0
-        fy = 0.0
-        for kk in range(xnn[j]):
-            i = xnbr[j, kk]
-            if wsum[i] <= 0.0:
-                continue
-            ex = x[i, 0] - x[j, 0]
-            ey = x[i, 1] - x[j, 1]
-            w = w_cubic(math.sqrt(ex * ex + ey * ey), h[j]) / wsum[i]
-            fx -= w * fc[i, 0]
-            fy -= w * fc[i, 1]
-        force[j, 0] += fx
-        force[j, 1] += fy
 
 
 @njit(cache=True, parallel=True)

@@ -1,0 +1,238 @@
+r"""Node-to-surface contact of the FE model: penalty with Coulomb friction (numba kernels).
+
+No dolfinx here: plain arrays in geometry-node numbering (``x`` (nn, 3) node coordinates [m],
+``v`` (nn, 2) velocities at the half step [m/s], ``f`` (nn, 2) the contact force being summed
+[N/m]). The pointwise law is :mod:`cutting.contact` (called, never copied): normal force
+``k g`` on the penetration ``g`` of a node, and Coulomb friction by the elastic tangential
+predictor returned to the cone ``|f_t| ≤ μ f_n``. The tangential force is state: ``ft`` (nn, 2)
+[N/m] holds each node's tangential contact force (a vector along the tangent of its last
+contact; zero out of contact), projected on the current tangent ``t = (−n_y, n_x)`` at the next
+step; the tangential displacement of a step is ``Δu_t = (v_a − v_surface)·t Δt``.
+
+* :func:`contact_rigid` — nodes against the rigid tool's signed distance
+  (:func:`cutting.tool.signed_distance`);
+* :func:`contact_deformable` — nodes against a closed boundary loop of a deformable body (the
+  elastic tool), :func:`contact_segments` — nodes against a set of oriented boundary facets
+  (the live boundary of the workpiece), both through :func:`node_segment_force`, whose normal is
+  the gradient of the distance (the penalty force derives from ½ k g²) and whose reaction is
+  shared by the segment's two nodes by the projection parameter.
+
+Each returns ``(frictional work, spring energy)`` of the step [J/m]: the work dissipated by
+friction (:func:`cutting.contact.coulomb_friction`) and the energy now stored in the normal and
+tangential penalty springs (:func:`cutting.contact.spring_energy`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cutting.contact import coulomb_friction, normal_force, spring_energy
+from cutting.tool import signed_distance
+
+
+@njit(cache=True)
+def _release(a, ft):
+    ft[a, 0] = 0.0
+    ft[a, 1] = 0.0
+
+
+@njit(cache=True)
+def _tangential(a, nx, ny, vtx, vty, k, fn, mu, dt, ft):
+    """The Coulomb law at node ``a`` with normal (nx, ny), moving at (vtx, vty) relative to the
+    surface: updates ``ft[a]``; returns (f_t along t = (−n_y, n_x), frictional work)."""
+    tx = -ny
+    ty = nx
+    f_t, dis = coulomb_friction(ft[a, 0] * tx + ft[a, 1] * ty, (vtx * tx + vty * ty) * dt, k,
+                                fn, mu)
+    ft[a, 0] = f_t * tx
+    ft[a, 1] = f_t * ty
+    return f_t, dis
+
+
+@njit(cache=True)
+def contact_rigid(x, v, cand, g, k, mu, dt, ft, f, loads_pts, loads_f):
+    """Node-to-surface penalty contact of the nodes ``cand`` against the rigid tool ``g`` (its
+    packed geometry): a node inside the tool (signed distance d < 0) gets ``f_n = −k d`` along
+    the outward normal and the Coulomb force on its velocity.
+
+    Adds the contact forces to ``f``; the forces on the tool (the opposite) are written to
+    ``loads_f`` at ``loads_pts`` (zero rows for nodes out of contact). Returns
+    ``(frictional work, spring energy)``.
+    """
+    w_fr = 0.0
+    e_pen = 0.0
+    for i in range(cand.shape[0]):
+        a = cand[i]
+        loads_pts[i, 0] = x[a, 0]
+        loads_pts[i, 1] = x[a, 1]
+        loads_f[i, 0] = 0.0
+        loads_f[i, 1] = 0.0
+        d, nx, ny = signed_distance(g, x[a, 0], x[a, 1])
+        if d >= 0.0:
+            _release(a, ft)
+            continue
+        fn = normal_force(k, -d)
+        f_t, dis = _tangential(a, nx, ny, v[a, 0], v[a, 1], k, fn, mu, dt, ft)
+        w_fr += dis
+        e_pen += spring_energy(k, -d, f_t)
+        fx = fn * nx - f_t * ny
+        fy = fn * ny + f_t * nx
+        f[a, 0] += fx
+        f[a, 1] += fy
+        loads_f[i, 0] = -fx
+        loads_f[i, 1] = -fy
+    return w_fr, e_pen
+
+
+@njit(cache=True)
+def node_segment_force(a, p0, p1, bxi, dist, x, v, k, mu, dt, ft, f):
+    """Penalty and Coulomb friction between node ``a`` and the segment ``p0``–``p1`` whose
+    nearest point to it is at parameter ``bxi`` and distance ``dist`` (the node is behind the
+    segment: penetrating by ``dist``). The normal points from the node to that nearest point
+    (the gradient of the distance, so the penalty force derives from ½ k g²: conservative); the
+    slip is relative to the segment's velocity at ``bxi``. Adds the forces to ``f`` (the node
+    and, with opposite sign, the segment's ends) and returns (frictional work, spring energy)."""
+    if dist <= 0.0:
+        _release(a, ft)
+        return 0.0, 0.0
+    px = x[a, 0]
+    py = x[a, 1]
+    nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist
+    ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
+    fn = normal_force(k, dist)
+    vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
+    vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
+    f_t, dis = _tangential(a, nx, ny, v[a, 0] - vmx, v[a, 1] - vmy, k, fn, mu, dt, ft)
+    fx = fn * nx - f_t * ny
+    fy = fn * ny + f_t * nx
+    f[a, 0] += fx
+    f[a, 1] += fy
+    f[p0, 0] -= (1.0 - bxi) * fx
+    f[p0, 1] -= (1.0 - bxi) * fy
+    f[p1, 0] -= bxi * fx
+    f[p1, 1] -= bxi * fy
+    return dis, spring_energy(k, dist, f_t)
+
+
+@njit(cache=True)
+def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
+    """Node-to-segment penalty contact of the nodes ``cand`` against a deformable body whose
+    boundary is the closed counter-clockwise node loop ``loop`` (the elastic tool).
+
+    A node is in contact when it lies inside the loop (crossing-number test) within ``gmax`` of
+    the nearest segment (:func:`node_segment_force` on that segment). Returns
+    ``(frictional work, spring energy)``.
+    """
+    w_fr = 0.0
+    e_pen = 0.0
+    nl = loop.shape[0]
+    xmin = np.inf
+    xmax = -np.inf
+    ymin = np.inf
+    ymax = -np.inf
+    for j in range(nl):
+        xmin = min(xmin, x[loop[j], 0])
+        xmax = max(xmax, x[loop[j], 0])
+        ymin = min(ymin, x[loop[j], 1])
+        ymax = max(ymax, x[loop[j], 1])
+    for i in range(cand.shape[0]):
+        a = cand[i]
+        px = x[a, 0]
+        py = x[a, 1]
+        if px < xmin or px > xmax or py < ymin or py > ymax:
+            _release(a, ft)
+            continue
+        inside = False
+        best = np.inf
+        bj = -1
+        bxi = 0.0
+        for j in range(nl):
+            p0 = loop[j]
+            p1 = loop[(j + 1) % nl]
+            x0 = x[p0, 0]
+            y0 = x[p0, 1]
+            x1 = x[p1, 0]
+            y1 = x[p1, 1]
+            if (y0 > py) != (y1 > py):
+                xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
+                if px < xc:
+                    inside = not inside
+            ex = x1 - x0
+            ey = y1 - y0
+            L2 = ex * ex + ey * ey
+            xi = ((px - x0) * ex + (py - y0) * ey) / L2
+            xi = min(max(xi, 0.0), 1.0)
+            dd = (px - x0 - xi * ex) ** 2 + (py - y0 - xi * ey) ** 2
+            if dd < best:
+                best = dd
+                bj = j
+                bxi = xi
+        if not inside or bj < 0 or best > gmax * gmax:
+            _release(a, ft)
+            continue
+        dw, de = node_segment_force(a, loop[bj], loop[(bj + 1) % nl], bxi, math.sqrt(best), x,
+                                    v, k, mu, dt, ft, f)
+        w_fr += dw
+        e_pen += de
+    return w_fr, e_pen
+
+
+@njit(cache=True)
+def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
+    """Node-to-segment penalty contact of the nodes ``slaves`` against the oriented segments
+    ``seg`` (ns, 2) — the live boundary facets of a body, each oriented counter-clockwise
+    around its cell so that ``(e_y, −e_x)/|e|`` is the outward normal.
+
+    The nearest segment gives the gap; where several segments share the nearest point (a
+    vertex), the node is in contact only if it is behind all of them. Only segments with a node
+    inside ``box`` = (xmin, xmax, ymin, ymax) are searched. Returns
+    ``(frictional work, spring energy)``.
+    """
+    w_fr = 0.0
+    e_pen = 0.0
+    ns = seg.shape[0]
+    for i in range(slaves.shape[0]):
+        a = slaves[i]
+        px = x[a, 0]
+        py = x[a, 1]
+        best = np.inf
+        bj = -1
+        bxi = 0.0
+        behind = True
+        for j in range(ns):
+            p0 = seg[j, 0]
+            p1 = seg[j, 1]
+            x0 = x[p0, 0]
+            y0 = x[p0, 1]
+            x1 = x[p1, 0]
+            y1 = x[p1, 1]
+            if not ((box[0] <= x0 <= box[1] and box[2] <= y0 <= box[3])
+                    or (box[0] <= x1 <= box[1] and box[2] <= y1 <= box[3])):
+                continue
+            ex = x1 - x0
+            ey = y1 - y0
+            L2 = ex * ex + ey * ey
+            if L2 <= 0.0:
+                continue
+            xi = ((px - x0) * ex + (py - y0) * ey) / L2
+            xi = min(max(xi, 0.0), 1.0)
+            dd = (px - x0 - xi * ex) ** 2 + (py - y0 - xi * ey) ** 2
+            sgn = (px - x0) * ey - (py - y0) * ex  # > 0: in front (outside)
+            if dd < best * (1.0 - 1e-9):
+                best = dd
+                bj = j
+                bxi = xi
+                behind = sgn < 0.0
+            elif dd <= best * (1.0 + 1e-9):
+                behind = behind and sgn < 0.0
+        if bj < 0 or not behind or best > gmax * gmax:
+            _release(a, ft)
+            continue
+        dw, de = node_segment_force(a, seg[bj, 0], seg[bj, 1], bxi, math.sqrt(best), x, v, k,
+                                    mu, dt, ft, f)
+        w_fr += dw
+        e_pen += de
+    return w_fr, e_pen
