@@ -1,13 +1,14 @@
 """cutting — the shared orthogonal-cutting problem read by both engines.
 
 Units (:mod:`cutting.units`), materials (:mod:`cutting.material`), pointwise laws written once
-for both engines (:mod:`cutting.laws`), the tool and its signed distance (:mod:`cutting.tool`),
-the effect registry (:mod:`cutting.effects`) and per-engine effect tables
-(:mod:`cutting.effect_table`), scenes (:mod:`cutting.scene`; read by :mod:`cutting.scene_io`,
-written by :mod:`cutting.scene_toml`), chip measurements (:mod:`cutting.chip`), the result format
-(:mod:`cutting.results`), steady-state detection (:mod:`cutting.steady`), the one run driver
-both engines' ``run`` adapt to (:mod:`cutting.driver`) and closed-form cutting theories
-(:mod:`cutting.theory`). Imports neither dolfinx nor the engines.
+for both engines (:mod:`cutting.laws`; the contact law, :mod:`cutting.contact`), the tool and
+its signed distance (:mod:`cutting.tool`), the effect registry (:mod:`cutting.effects`) and
+per-engine effect tables (:mod:`cutting.effect_table`), scenes (:mod:`cutting.scene`; read by
+:mod:`cutting.scene_io`, written by :mod:`cutting.scene_toml`), chip measurements
+(:mod:`cutting.chip`), the result format (:mod:`cutting.results`), steady-state detection
+(:mod:`cutting.steady`), the one run driver both engines' ``run`` adapt to
+(:mod:`cutting.driver`) and closed-form cutting theories (:mod:`cutting.theory`). Imports
+neither dolfinx nor the engines.
 """
 
 from .effects import REGISTRY as EFFECTS

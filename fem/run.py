@@ -12,13 +12,13 @@ tool) or a rigid body given by its signed-distance function. Forces on the tool 
 forces on the tool (rigid). Each history row holds the loads averaged over its interval (the
 driver's time-weighted mean) and the energies at its end.
 
-Contact: node-to-segment penalty with Coulomb friction. The natural penalty stiffness is
-``k = ρc² = λ + 2G`` of the workpiece [N/m per unit width, per node] times
-``scene.fem.contact_penalty``; its spring limit enters the CFL step. Rigid tool: the workpiece
-nodes against :func:`cutting.tool.signed_distance`. Elastic tool: two passes — workpiece nodes
-against the tool's boundary loop, and the tool's boundary nodes against the live boundary facets
-of the workpiece (so the sharp tip cannot slip between workpiece nodes); both follow element
-deletion.
+Contact: node-to-segment penalty with Coulomb friction (the law of :mod:`cutting.contact`). The
+penalty stiffness is :func:`cutting.contact.contact_stiffness`: ``k = ρc² = λ + 2G`` of the
+softer body in contact [N/m per unit width, per node] times ``scene.fem.contact_penalty``; its
+spring limit enters the CFL step. Rigid tool: the workpiece nodes against
+:func:`cutting.tool.signed_distance`. Elastic tool: two passes — workpiece nodes against the
+tool's boundary loop, and the tool's boundary nodes against the live boundary facets of the
+workpiece (so the sharp tip cannot slip between workpiece nodes); both follow element deletion.
 
 Effects (``scene.effects_for("fem")``, handed to the model, which derives what it runs from
 its effect table :mod:`fem.effects`): ``plasticity``, ``failure`` (tearing parameter; a failed
@@ -37,6 +37,7 @@ import numpy as np
 from mpi4py import MPI
 
 from cutting import results
+from cutting.contact import contact_stiffness
 from cutting.driver import drive
 from cutting.laws import material_row
 
@@ -96,7 +97,8 @@ def build(scene):
                         model.nodes_of_facets(ft.find(fmesh.UPSTREAM)))
     model.prescribe(driven, (0, 1), (V, 0.0))
     model.driven = [driven]
-    k = scene.fem.contact_penalty * scene.material.p_wave_modulus  # [N/m per m width]: ρc²
+    k = contact_stiffness(scene.material, scene.tool.material if scene.tool.elastic else None,
+                          scene.fem.contact_penalty)  # [N/m per m width]: ρc² of the softer body
     info = {"driven": driven, "notes": notes, "body": body, "mass_scale": model.mass_factor}
     if scene.tool.elastic:
         clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP))

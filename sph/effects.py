@@ -17,6 +17,7 @@ import numpy as np
 
 from cutting.effect_table import EffectTable, Row
 
+from . import contact as ct
 from . import physics as ph
 
 #: the step's compiled phases, in order (``Simulation.kernels`` lists those switched on)
@@ -66,17 +67,18 @@ def _smooth(sim, dt):
 
 
 def _contact(sim, dt):
-    """Penalty contact (and Coulomb friction) of the workpiece on the tool."""
+    """Penalty contact (and Coulomb friction) of the workpiece on the tool (:mod:`sph.contact`,
+    the law of :mod:`cutting.contact`)."""
     if sim.tool < 0:
-        ph.rigid_contact(sim.x, sim.v, sim.spacing, sim.minert, sim.body, sim.work,
-                         sim.tool_geometry, sim.tool_box, sim.k_contact, sim.mu, dt, sim.force,
-                         sim.fc, sim.cpt, sim.pen, sim.fric_w)
+        ct.rigid_contact(sim.x, sim.v, sim.spacing, sim.body, sim.work, sim.tool_geometry,
+                         sim.tool_box, sim.k_contact, sim.mu, dt, sim.force, sim.fc, sim.cpt,
+                         sim.pen, sim.ft, sim.fric_w, sim.other_w)
     else:
         nl = sim.nl
-        ph.body_contact(sim.x, sim.v, sim.X, sim.spacing, sim.h, sim.minert, sim.body, sim.work,
-                        sim.tool, nl.xnbr, nl.xnn, sim.tool_geometry, sim.k_contact, sim.mu, dt,
-                        sim.force, sim.fc, sim.cpt, sim.pen, sim.wsum, sim.fric_w)
-        ph.body_contact_reaction(sim.x, sim.h, sim.body, sim.tool, nl.xnbr, nl.xnn, sim.fc,
+        ct.body_contact(sim.x, sim.v, sim.X, sim.spacing, sim.h, sim.body, sim.work, sim.tool,
+                        nl.xnbr, nl.xnn, sim.tool_geometry, sim.k_contact, sim.mu, dt, sim.force,
+                        sim.fc, sim.cpt, sim.pen, sim.wsum, sim.ft, sim.fric_w, sim.other_w)
+        ct.body_contact_reaction(sim.x, sim.h, sim.body, sim.tool, nl.xnbr, nl.xnn, sim.fc,
                                  sim.wsum, sim.force)
 
 
@@ -124,7 +126,7 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
         arrays={"wsum": (("n",), F8)}, checkpoint=("wsum",)),
     # the elastic tool is a body of particles, set up by sph.builder; nothing to add here
     Row("elastic_tool"),
-    Row("friction", when=_has_tool, arrays={"fric_w": (("n",), F8)},
-        kernels=("coulomb_friction",), checkpoint=("fric_w",), energies={"friction": "fric_w"},
-        setup=_setup_friction),
+    Row("friction", when=_has_tool, arrays={"fric_w": (("n",), F8), "ft": (("n", 2), F8)},
+        kernels=("coulomb_friction",), checkpoint=("fric_w", "ft"),
+        energies={"friction": "fric_w"}, setup=_setup_friction),
 ])

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from cutting.contact import contact_stiffness
 from cutting.laws import M_C, M_RHO, N_MAT_COLS, material_row
 from cutting.results import balance_error
 
@@ -137,12 +138,9 @@ class Simulation:
         self.c = self.mats[self.mat_id, M_C] / math.sqrt(f)
         self.vol = self.mass / self.rho
         if tool_geometry is not None:
-            tool_mat = self.bodies[self.tool].material if self.tool >= 0 else None
-            wmat = self.bodies[self.work].material
-            mod = wmat.p_wave_modulus
-            if tool_mat is not None:
-                mod = min(mod, tool_mat.p_wave_modulus)
-            self.k_contact = float(contact_penalty) * mod
+            tmat = self.bodies[self.tool].material if self.tool >= 0 else None
+            self.k_contact = contact_stiffness(self.bodies[self.work].material, tmat,
+                                               contact_penalty)
             pts = tool_geometry[6:].reshape(-1, 2)
             r = 2.0 * float(self.spacing.max())
             self.tool_box = np.array([pts[:, 0].min() - r, pts[:, 0].max() + r,
@@ -186,9 +184,10 @@ class Simulation:
         ph.internal_force(self.x, self.v, self.vol, self.mass, self.minert, self.rho, self.h,
                           self.c, self.A, nl.nbr, nl.nn, self.force, self.av, self.visc_w, self.R,
                           self.as_n, 1.0 / self.h_over_dx, self.other_w, dt)
+        dtc = 0.0 if first else dt  # work and slip of the step: none before the first
         for phase in ("contact", "forces"):
             for hook in self._hooks[phase]:
-                hook(self, dt)
+                hook(self, dtc)
 
     def step(self):
         """Advance one leapfrog step."""
