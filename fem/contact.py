@@ -25,12 +25,29 @@ tangential penalty springs (:func:`cutting.contact.spring_energy`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
 from cutting.contact import coulomb_friction, normal_force, spring_energy
 from cutting.tool import signed_distance
+
+
+@dataclass
+class Contact:
+    """Contact set-up: ``kind`` 'rigid' (``geometry`` the packed tool) or 'deformable'
+    (``loop`` the tool's boundary node loop), slave nodes drawn from the cells ``slave_cells``."""
+
+    kind: str
+    slave_cells: np.ndarray
+    geometry: np.ndarray | None = None
+    loop: np.ndarray | None = None
+    gmax: float = 0.0
+    stiffness: float = 0.0
+    candidates: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    master_nodes: np.ndarray | None = None  # deformable: tool nodes checked against the
+    segments: np.ndarray | None = None      # live boundary facets of the slave cells (2nd pass)
 
 
 @njit(cache=True)
@@ -236,3 +253,39 @@ def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
         w_fr += dw
         e_pen += de
     return w_fr, e_pen
+
+
+def boundary_segments(cell_nodes, sign0, nn) -> np.ndarray:
+    """Boundary facets of a set of quads (``cell_nodes`` (m, 4) geometry nodes in dolfinx order,
+    ``sign0`` their orientation at t = 0, ``nn`` the number of nodes) as node pairs oriented
+    counter-clockwise around their cell (outward normal ``(e_y, −e_x)``): the facets that
+    belong to one cell of the set only."""
+    c = cell_nodes
+    edges = np.concatenate([c[:, [0, 1]], c[:, [1, 3]], c[:, [3, 2]], c[:, [2, 0]]])
+    flip = np.tile(sign0 < 0, 4)
+    edges[flip] = edges[flip][:, ::-1]
+    key = np.sort(edges, axis=1)
+    _, inv, cnt = np.unique(key[:, 0] * nn + key[:, 1], return_inverse=True,
+                            return_counts=True)
+    return np.ascontiguousarray(edges[cnt[inv] == 1])
+
+
+def contact_forces(c: Contact | None, x, v, mu, dt, ft, f_c, loads_pts, loads_f):
+    """All contact forces of the set-up ``c`` into ``f_c`` (zeroed first): rigid — the
+    candidates against the tool's signed distance (:func:`contact_rigid`, loads on the tool
+    into ``loads_pts``/``loads_f``); deformable — the candidates against the tool's boundary
+    loop (:func:`contact_deformable`) and the tool's nodes against the live boundary facets of
+    the workpiece (:func:`contact_segments`). Returns (friction dissipation, spring energy)."""
+    f_c[:] = 0.0
+    if c is None or len(c.candidates) == 0:
+        return 0.0, 0.0
+    if c.kind == "rigid":
+        return contact_rigid(x, v, c.candidates, c.geometry, c.stiffness, mu, dt, ft, f_c,
+                             loads_pts, loads_f)
+    w1, e1 = contact_deformable(x, v, c.candidates, c.loop, c.stiffness, mu, dt, ft, f_c,
+                                c.gmax)
+    box = np.array([x[c.loop, 0].min() - c.gmax, x[c.loop, 0].max() + c.gmax,
+                    x[c.loop, 1].min() - c.gmax, x[c.loop, 1].max() + c.gmax])
+    w2, e2 = contact_segments(x, v, c.master_nodes, c.segments, c.stiffness, mu, dt, ft, f_c,
+                              c.gmax, box)
+    return w1 + w2, e1 + e2

@@ -28,7 +28,6 @@ compression), with dissipation ``σ_v θ̄ ≥ 0`` per unit volume.
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -45,51 +44,17 @@ from cutting.laws import (
     strain_increment,
 )
 
-#: the cell arrays the stress update reads: ``L`` (nc, nq, 5), ``wq`` (nq,) weights,
-#: ``mat_id`` (nc,), ``mats`` the material table (:func:`cutting.laws.material_row`),
-#: ``alive`` (nc,) bool, ``ell`` (nc,) characteristic length [m], ``dead_now`` (nc,) bool out
-Cells = namedtuple("Cells", "L wq mat_id mats alive ell dead_now")
-#: the quadrature-point state: ``sig`` (nc, nq, 4), ``eqps``, ``T`` (nc, nq), ``failed``
-#: (nc, nq) bool — size 0 when their effect is off — and ``sig_force`` (nc, nq*4) out
-Points = namedtuple("Points", "sig eqps T failed sig_force")
-
-#: element-deletion criteria (``STRESS_PARAMS.delete``)
-DELETE_NONE, DELETE_EQPS, DELETE_TEARING = 0, 1, 2
-#: switches and constants of the stress update, filled from the effect table (fem.effects)
-STRESS_PARAMS = np.dtype([
-    ("dt", "f8"),           # time step of the increment [s]
-    ("bbar", "?"),          # mean-dilatation (B-bar) volumetric strain
-    ("plastic", "?"),       # radial return on plastic materials (effect plasticity)
-    ("tearing", "?"),       # integrate the tearing parameter T
-    ("failure", "?"),       # T ≥ T_crit: the point fails (effect failure)
-    ("b1", "f8"),           # linear bulk-viscosity coefficient (0: off)
-    ("b2", "f8"),           # quadratic bulk-viscosity coefficient
-    ("delete", "i8"),       # DELETE_NONE | DELETE_EQPS | DELETE_TEARING (effect element_deletion)
-    ("critical", "f8"),     # cell-mean criterion at which a cell dies (≤ 0: the material's T_crit)
-])
-#: what the stress update accumulates per unit width [J/m] (``dt_min``: CFL scale [s])
-ACCUMULATORS = np.dtype([
-    ("plastic", "f8"),      # plastic work, running sum
-    ("viscous", "f8"),      # bulk-viscosity dissipation, running sum
-    ("elastic", "f8"),      # elastic energy of the live cells now
-    ("elastic_dead", "f8"), # elastic energy of cells deleted since the last read (then reset)
-    ("internal", "f8"),     # internal work ∫σ:dε, running sum (diagnostic)
-    ("released", "f8"),     # elastic energy released by points failing, running sum
-    ("dt_min", "f8"),       # min ℓ/c (√(1+ξ²) − ξ) over live cells, for the next step
-])
-
-
-def record(dtype, n: int | None = None):
-    """A zeroed record of ``dtype`` with attribute access (``n``: an array of n records, as
-    the accumulators are passed, so the kernel can write them)."""
-    arr = np.zeros(1 if n is None else n, dtype).view(np.recarray)
-    return arr[0] if n is None else arr
-
-
-#: an inverted cell found by :func:`inspect_cells` (``hmin``: the CFL scale min ℓ/c [s])
-DISTORTION = np.dtype([("cell", "i8"), ("corner", "i8"), ("j00", "f8"), ("j01", "f8"),
-                       ("j10", "f8"), ("j11", "f8"), ("det", "f8"), ("cx", "f8"),
-                       ("cy", "f8"), ("hmin", "f8")])
+from .records import (  # noqa: F401  (re-exported)  # noqa: F401
+    ACCUMULATORS,
+    DELETE_EQPS,
+    DELETE_NONE,
+    DELETE_TEARING,
+    DISTORTION,
+    STRESS_PARAMS,
+    Cells,
+    Points,
+    record,
+)
 
 
 @njit(cache=True)

@@ -24,84 +24,22 @@ dolfinx index maps, and the assembled force is completed with ``scatter_reverse`
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
 
 # isort: split
-import basix
-import basix.ufl
 import dolfinx
-import ufl
-from dolfinx import fem, la
 
 from cutting.laws import M_C, M_RHO
 from cutting.results import ENERGY_TERMS, balance_error
 
 from . import contact as C
 from . import kernels as K
+from .contact import Contact
 from .effects import TABLE
-
-QUADRATURE_DEGREE = 2  # 2×2 Gauss on the quadrilateral
-
-
-@dataclass
-class Energies:
-    """Energy bookkeeping per unit width [J/m]."""
-
-    external_work: float = 0.0
-    kinetic: float = 0.0
-    elastic: float = 0.0
-    plastic: float = 0.0
-    friction: float = 0.0
-    viscous: float = 0.0
-    penalty: float = 0.0      # stored in the contact springs (part of 'other')
-    mass_lost: float = 0.0    # kinetic + elastic energy carried away by deleted cells
-    released: float = 0.0     # elastic energy released by points failing (part of 'other')
-    internal_work: float = 0.0
-    initial_kinetic: float = 0.0  # the workpiece starts at the cutting speed
-
-    def as_row(self) -> dict:
-        """History/summary terms; the initial kinetic energy counts as work put in (the
-        driven boundaries hold the workpiece at the cutting speed from t = 0)."""
-        return {"external_work": self.external_work + self.initial_kinetic,
-                "kinetic": self.kinetic,
-                "elastic": self.elastic, "plastic": self.plastic, "friction": self.friction,
-                "viscous": self.viscous, "other": self.penalty + self.mass_lost + self.released}
-
-
-@dataclass
-class Distortion:
-    """An inverted cell: where and when, with its corner Jacobian."""
-
-    step: int
-    time: float
-    cell: int
-    corner: int
-    centroid: list
-    jacobian: list
-    det: float
-
-    def as_dict(self) -> dict:
-        return {"step": self.step, "time": self.time, "cell": self.cell, "corner": self.corner,
-                "centroid": self.centroid, "jacobian": self.jacobian, "det_J": self.det}
-
-
-@dataclass
-class Contact:
-    """Contact set-up: ``kind`` 'rigid' (``geometry`` the packed tool) or 'deformable'
-    (``loop`` the tool's boundary node loop), slave nodes drawn from the cells ``slave_cells``."""
-
-    kind: str
-    slave_cells: np.ndarray
-    geometry: np.ndarray | None = None
-    loop: np.ndarray | None = None
-    gmax: float = 0.0
-    stiffness: float = 0.0
-    candidates: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    master_nodes: np.ndarray | None = None  # deformable: tool nodes checked against the
-    segments: np.ndarray | None = None      # live boundary facets of the slave cells (2nd pass)
+from .forms import QUADRATURE_DEGREE, ForceForms  # noqa: F401  (re-exported)
+from .records import Distortion, Energies
 
 
 class ExplicitModel:
@@ -133,55 +71,12 @@ class ExplicitModel:
         self.mat_id = np.ascontiguousarray(cell_material, dtype=np.int64)
         self.mats = np.array(np.vstack(materials), dtype=float)  # own copy: effects may scale it
 
-        # -- spaces, the force form and the velocity-gradient expression (compiled once) ----
-        self.V = fem.functionspace(msh, ("Lagrange", 1, (2,)))
-        qe = basix.ufl.quadrature_element(msh.basix_cell(), value_shape=(2, 2),
-                                          degree=QUADRATURE_DEGREE)
-        self.Q = fem.functionspace(msh, qe)
-        pts, wts = basix.make_quadrature(basix.CellType.quadrilateral, QUADRATURE_DEGREE)
-        self.wq = np.asarray(wts, dtype=float)
-        self.nq = len(wts)
-        self.sig_q = fem.Function(self.Q, name="stress")
-        self.v_fun = fem.Function(self.V, name="velocity")
-        w = ufl.TestFunction(self.V)
-        dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": QUADRATURE_DEGREE})
-        self.f_form = fem.form(ufl.inner(self.sig_q, ufl.grad(w)) * dx)
-        gv = ufl.grad(self.v_fun)
-        self.L_expr = fem.Expression(
-            ufl.as_vector([gv[0, 0], gv[0, 1], gv[1, 0], gv[1, 1],
-                           ufl.JacobianDeterminant(msh)]), pts)
-        self.cell_ids = np.arange(self.nc, dtype=np.int32)
-        self.L = np.zeros((self.nc, self.nq, 5))
-        from dolfinx import cpp as _cpp
-
-        self._tabulate = _cpp.fem.tabulate_expression
-
-        # -- numbering maps: V dofs (blocked, bs 2) ↔ geometry nodes ---------------------------
-        vdm = np.asarray(self.V.dofmap.list)
-        self.n_vnodes = (self.V.dofmap.index_map.size_local + self.V.dofmap.index_map.num_ghosts)
-        self.n_vnodes_owned = self.V.dofmap.index_map.size_local
-        dof_to_geo = np.full(self.n_vnodes, -1, dtype=np.int64)
-        dof_to_geo[vdm.ravel()] = self.cells.ravel()
-        self.dof_to_geo = dof_to_geo
-        geo_to_dof = np.full(self.nn, -1, dtype=np.int64)
-        geo_to_dof[dof_to_geo] = np.arange(self.n_vnodes)
-        self.geo_to_dof = geo_to_dof
-        self._setup_expression_packing()
-        self.owned_geo = np.zeros(self.nn, dtype=bool)
-        self.owned_geo[dof_to_geo[: self.n_vnodes_owned]] = True
-
-        # -- the quadrature stress is the packed coefficient of the form -----------------------
-        self.constants = fem.pack_constants(self.f_form)
-        packed = fem.pack_coefficients(self.f_form)
-        (self._coeff_key,) = packed.keys()
-        qdm = np.asarray(self.Q.dofmap.list)
-        self._direct = bool(np.array_equal(qdm, np.arange(qdm.size).reshape(qdm.shape)))
-        if self._direct:
-            self.sig_force = self.sig_q.x.array.reshape(self.nc, self.nq * 4)
-        else:  # general numbering: keep our own array and copy into the function each step
-            self.sig_force = np.zeros((self.nc, self.nq * 4))
-        self.coeffs = {self._coeff_key: self.sig_force if self._direct else packed[self._coeff_key]}
-        self.f_vec = la.vector(self.V.dofmap.index_map, self.V.dofmap.index_map_bs)
+        # -- the dolfinx layer: spaces, the one force form, the gradient expression ---------
+        self.forms = ForceForms(msh, self.cells)
+        f = self.forms
+        self.V, self.nq, self.wq, self.L = f.V, f.nq, f.wq, f.L
+        self.dof_to_geo, self.owned_geo, self.f_form = f.dof_to_geo, f.owned_geo, f.f_form
+        self.sig_force = f.sig_force  # the stress the form integrates (B-bar shifted)
 
         # -- state: allocated from the effect table (fem.effects) ------------------------------
         self.par = K.record(K.STRESS_PARAMS)   # stress-update switches, set by the rows
@@ -281,16 +176,8 @@ class ExplicitModel:
         self.refresh_contact()
 
     def boundary_segments(self, cells) -> np.ndarray:
-        """Boundary facets of the cell set ``cells`` as node pairs oriented counter-clockwise
-        around their cell (outward normal ``(e_y, −e_x)``)."""
-        c = self.cells[cells]
-        edges = np.concatenate([c[:, [0, 1]], c[:, [1, 3]], c[:, [3, 2]], c[:, [2, 0]]])
-        flip = np.tile(self.sign0[cells] < 0, 4)
-        edges[flip] = edges[flip][:, ::-1]
-        key = np.sort(edges, axis=1)
-        _, inv, cnt = np.unique(key[:, 0] * self.nn + key[:, 1], return_inverse=True,
-                                return_counts=True)
-        return np.ascontiguousarray(edges[cnt[inv] == 1])
+        """Boundary facets of the cell set ``cells`` (:func:`fem.contact.boundary_segments`)."""
+        return C.boundary_segments(self.cells[cells], self.sign0[cells], self.nn)
 
     def refresh_contact(self) -> None:
         """Slave candidates: nodes of live slave cells (follows element deletion; orphans
@@ -314,78 +201,24 @@ class ExplicitModel:
         self.loads_f = np.zeros((len(c.candidates), 2))
 
     # -- the pieces of a step ------------------------------------------------------------------
-    def _setup_expression_packing(self) -> None:
-        """The expression's only coefficient is the P1 velocity, whose cell dofs follow the
-        cell's geometry nodes: its packed array is ``v[cells]``, filled straight from the
-        geometry-numbered velocity. Checked once against dolfinx's own packing."""
-        from dolfinx import cpp as _cpp
-
-        self._expr_cpp = self.L_expr._cpp_object
-        self._expr_consts = _cpp.fem.pack_constants(self._expr_cpp)
-        self._v_packed = np.zeros((self.nc, 4, 2))
-        probe = np.random.default_rng(0).standard_normal((self.nn, 2))
-        self.v_fun.x.array.reshape(-1, 2)[:] = probe[self.dof_to_geo]
-        ref = _cpp.fem.pack_coefficients(self._expr_cpp, self.mesh._cpp_object, self.cell_ids)
-        self._fast_expr = bool(np.array_equal(ref.reshape(self.nc, 4, 2), probe[self.cells]))
-        self.v_fun.x.array[:] = 0.0
-
     def eval_velocity_gradient(self) -> None:
-        """L and det J at the quadrature points on the current geometry (the fem.Expression,
-        tabulated by dolfinx with the velocity packed here)."""
-        if self._fast_expr:
-            K.gather_nodal(self.v, self.cells, self._v_packed)
-            self._tabulate(self.L, self._expr_cpp, self._expr_consts,
-                           self._v_packed.reshape(self.nc, 8), self.mesh._cpp_object,
-                           self.cell_ids)
-        else:
-            arr = self.v_fun.x.array.reshape(-1, 2)
-            arr[:] = self.v[self.dof_to_geo]
-            self.L_expr.eval(self.mesh, self.cell_ids, self.L)
+        """L and det J at the quadrature points on the current geometry (:class:`ForceForms`)."""
+        self.forms.velocity_gradient(self.v)
 
     def update_stress(self, dt: float) -> None:
         """The stress update of :func:`fem.kernels.update_stress` over the cells."""
         self.par.dt = dt
         K.update_stress(self.cells_rec, self.points, self.par, self.acc)
-        if not self._direct:
-            self.sig_q.x.array[:] = self.sig_force.reshape(-1)[self._q_perm()]
-
-    def _q_perm(self):  # pragma: no cover - only for non-identity quadrature numbering
-        qdm = np.asarray(self.Q.dofmap.list)
-        perm = np.empty(qdm.size * 4, dtype=np.int64)
-        for c in range(qdm.shape[0]):
-            for q in range(qdm.shape[1]):
-                perm[4 * qdm[c, q]: 4 * qdm[c, q] + 4] = np.arange(4) + 4 * (c * self.nq + q)
-        return perm
+        self.forms.push_stress()
 
     def internal_force(self) -> np.ndarray:
         """Assemble ``f_int`` (the one compiled form) into geometry numbering."""
-        b = self.f_vec.array
-        b[:] = 0.0
-        if self._direct:
-            fem.assemble_vector(b, self.f_form, self.constants, self.coeffs)
-        else:
-            fem.assemble_vector(b, self.f_form)
-        self.f_vec.scatter_reverse(la.InsertMode.add)  # ghost contributions to their owners
-        self.f_vec.scatter_forward()  # owners' totals back to the ghosts (no-op in serial)
-        K.to_geometry(b.reshape(-1, 2), self.dof_to_geo, self.f_int)
-        return self.f_int
+        return self.forms.internal_force(self.f_int)
 
     def contact_forces(self, dt: float) -> tuple[float, float]:
-        self.f_c[:] = 0.0
-        c = self.contact
-        if c is None or len(c.candidates) == 0:
-            return 0.0, 0.0
-        if c.kind == "rigid":
-            return C.contact_rigid(self.x, self.v, c.candidates, c.geometry, c.stiffness,
-                                   self.mu, dt, self.ft, self.f_c, self.loads_pts,
-                                   self.loads_f)
-        w1, e1 = C.contact_deformable(self.x, self.v, c.candidates, c.loop, c.stiffness,
-                                      self.mu, dt, self.ft, self.f_c, c.gmax)
-        box = np.array([self.x[c.loop, 0].min() - c.gmax, self.x[c.loop, 0].max() + c.gmax,
-                        self.x[c.loop, 1].min() - c.gmax, self.x[c.loop, 1].max() + c.gmax])
-        w2, e2 = C.contact_segments(self.x, self.v, c.master_nodes, c.segments, c.stiffness,
-                                    self.mu, dt, self.ft, self.f_c, c.gmax, box)
-        return w1 + w2, e1 + e2
+        """Contact forces into ``f_c`` (:func:`fem.contact.contact_forces`)."""
+        return C.contact_forces(self.contact, self.x, self.v, self.mu, dt, self.ft, self.f_c,
+                                self.loads_pts, self.loads_f)
 
     def inspect(self) -> int:
         return K.inspect_cells(self.x, self.cells, self.alive, self.sign0, self.mat_id, self.mats,
@@ -462,12 +295,7 @@ class ExplicitModel:
         self.dt_prev = dt
         bad = self.inspect()
         if bad >= 0:
-            b = self._bad[0]
-            self.distortion = Distortion(
-                step=self.step_count, time=self.time, cell=int(b.cell), corner=int(b.corner),
-                centroid=[float(b.cx), float(b.cy)],
-                jacobian=[[float(b.j00), float(b.j01)], [float(b.j10), float(b.j11)]],
-                det=float(b.det))
+            self.distortion = Distortion.of_record(self._bad[0], self.step_count, self.time)
             return False
         self.update_stress(dt)
         if self.dead_now.any():
@@ -502,16 +330,8 @@ class ExplicitModel:
         stops with it when the step collapses: a cell crushed flat without turning over)."""
         c = int(np.flatnonzero(self.alive)[np.argmin((self.ell / self.mats[self.mat_id, M_C])
                                                      [self.alive])])
-        x = self.x[self.cells[c], :2]
-        dets, jacs = [], []
-        for a, b, cc, d in ((0, 1, 0, 2), (0, 1, 1, 3), (2, 3, 0, 2), (2, 3, 1, 3)):
-            J = np.column_stack([x[b] - x[a], x[d] - x[cc]])
-            jacs.append(J)
-            dets.append(self.sign0[c] * np.linalg.det(J))
-        k = int(np.argmin(dets))
-        return Distortion(step=self.step_count, time=self.time, cell=c, corner=k,
-                          centroid=x.mean(axis=0).tolist(), jacobian=jacs[k].tolist(),
-                          det=float(dets[k]))
+        return Distortion.of_cell(self.x[self.cells[c], :2], self.sign0[c], c, self.step_count,
+                                  self.time)
 
     # -- summaries ----------------------------------------------------------------------------
     def dead_cells(self) -> int:

@@ -18,7 +18,7 @@ import numpy as np
 from cutting.effect_table import EffectTable, Row
 
 from . import contact as ct
-from . import physics as ph
+from .smoothing import conservative_smoothing
 
 #: the step's compiled phases, in order (``Simulation.kernels`` lists those switched on)
 ORDER = ("neighbour_search", "velocity_gradient", "continuity", "jaumann_rotation",
@@ -59,7 +59,7 @@ def _smooth(sim, dt):
     if dt == 0.0:
         return
     nl = sim.nl
-    ph.conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig, sim._dsig, sim.S,
+    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig, sim._dsig, sim.S,
                               nl.nbr, nl.nn, sim.cs_coef, sim.failed, sim.mat_id, sim.mats,
                               sim._v2, sim._sig2, sim.visc_w, sim.other_w)
     sim.v, sim._v2 = sim._v2, sim.v

@@ -27,14 +27,7 @@ when the effect is off), ``g̃ = C_i g``.
   (r² + 0.01 h_ij²)`` (Monaghan 1992), ``f_ij = W(r)/W(Δp)``. The artificial-stress pair term is
   projected on the pair axis (a central force), so angular momentum is conserved; this differs
   from Monaghan's tensor form only by the transverse part.
-* :func:`conservative_smoothing` — Wen, Hicks & Swegle (1994): each field is blended towards
-  its kernel average. Velocity is smoothed by pairwise, equal and opposite, central impulses
-  ``J_ij = 2c μ_ij ω_ij ((v_j − v_i)·r̂) r̂`` (``μ_ij`` the reduced mass, ``ω_ij`` a symmetric
-  Shepard weight), so linear and angular momentum are conserved and a rigid rotation is left
-  alone. The stress *increment* of the step is blended with weights ``c V_j W_ij / S_i``
-  (failed particles excluded): blending the stress itself would relax any body under a
-  sustained load (an elastic tool crept by ~2 spacings over a short cut), blending its
-  increment filters the same step-to-step noise without that creep.
+* conservative smoothing (the effect's own phase): :mod:`sph.smoothing`.
 * contact with the tool: :mod:`sph.contact` (the law of :mod:`cutting.contact`).
 * :func:`kick`, :func:`drift` — the leapfrog halves; prescribed velocity components and their
   reactions (the external work).
@@ -296,74 +289,6 @@ def internal_force(x, v, vol, mass, minert, rho, h, c, A, nbr, nn, force, av, vi
             visc_w[i] -= (fvx * v[i, 0] + fvy * v[i, 1]) * dt
         if R is not None:
             other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
-
-
-@njit(cache=True, parallel=True)
-def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, coef, failed, mat_id,
-                           mats, v_out, sig_out, visc_w, other_w):
-    """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses) and of the stress
-    increment of the step ``dsig`` into v_out / sig_out; the kinetic and elastic energy it
-    removes go to visc_w / other_w."""
-    n = x.shape[0]
-    for i in prange(n):
-        xi = x[i, 0]
-        yi = x[i, 1]
-        hi = h[i]
-        mi = minert[i]
-        Vi = vol[i]
-        Si = S[i]
-        fi = False
-        if failed is not None:
-            fi = failed[i] != 0
-        dvx = 0.0
-        dvy = 0.0
-        d0 = 0.0
-        d1 = 0.0
-        d2 = 0.0
-        d3 = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            ex = xi - x[j, 0]
-            ey = yi - x[j, 1]
-            r2 = ex * ex + ey * ey
-            r = math.sqrt(r2)
-            hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij or r == 0.0:
-                continue
-            w = w_cubic(r, hij)
-            Vj = vol[j]
-            om = 0.5 * w * (Vj / Si + Vi / S[j])
-            mj = minert[j]
-            mu = mi * mj / (mi + mj)
-            proj = ((v[j, 0] - v[i, 0]) * ex + (v[j, 1] - v[i, 1]) * ey) / r2
-            J = 2.0 * coef * mu * om * proj
-            dvx += J * ex
-            dvy += J * ey
-            if not fi:
-                use = True
-                if failed is not None:
-                    use = failed[j] == 0
-                if use:
-                    wj = coef * Vj * w / Si
-                    d0 += wj * (dsig[j, 0] - dsig[i, 0])
-                    d1 += wj * (dsig[j, 1] - dsig[i, 1])
-                    d2 += wj * (dsig[j, 2] - dsig[i, 2])
-                    d3 += wj * (dsig[j, 3] - dsig[i, 3])
-        nvx = v[i, 0] + dvx / mi
-        nvy = v[i, 1] + dvy / mi
-        v_out[i, 0] = nvx
-        v_out[i, 1] = nvy
-        visc_w[i] -= 0.5 * mi * (nvx * nvx + nvy * nvy - v[i, 0] ** 2 - v[i, 1] ** 2)
-        sig_out[i, 0] = sig[i, 0] + d0
-        sig_out[i, 1] = sig[i, 1] + d1
-        sig_out[i, 2] = sig[i, 2] + d2
-        sig_out[i, 3] = sig[i, 3] + d3
-        lam = mats[mat_id[i], M_LAM]
-        G = mats[mat_id[i], M_G]
-        e0 = elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], lam, G)
-        e1 = elastic_energy_density(sig_out[i, 0], sig_out[i, 1], sig_out[i, 2], sig_out[i, 3],
-                                    lam, G)
-        other_w[i] -= Vi * (e1 - e0)
 
 
 @njit(cache=True, parallel=True)

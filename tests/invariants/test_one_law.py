@@ -74,3 +74,26 @@ def test_fem_quadrature_update_equals_the_pointwise_law():
         np.testing.assert_allclose(pts.sig[0, q], s, rtol=1e-12, atol=1e-6)
         assert pts.eqps[0, q] == pytest.approx(eq, rel=1e-12)
         assert pts.T[0, q] == pytest.approx(tt, rel=1e-12)
+
+
+def test_both_engines_hold_the_one_contact_law():
+    """The penalty + Coulomb law and the stiffness rule are cutting.contact's own objects in
+    both engines' contact modules (no copy of the law in sph/ or fem/)."""
+    from cutting import contact
+    from fem import contact as fc
+    from fem import kernels
+    from fem import run as frun
+    from sph import contact as sc
+    from sph import engine, physics
+
+    for mod in (sc, fc):
+        for name in ("normal_force", "coulomb_friction"):
+            assert getattr(mod, name) is getattr(contact, name), (mod.__name__, name)
+    assert fc.spring_energy is contact.spring_energy
+    assert engine.contact_stiffness is contact.contact_stiffness
+    assert frun.contact_stiffness is contact.contact_stiffness
+    # the former copies are gone from the physics modules
+    for name in ("_friction", "rigid_contact", "body_contact", "body_contact_reaction"):
+        assert not hasattr(physics, name), name
+    for name in ("contact_rigid", "contact_deformable", "contact_segments", "_node_segment_force"):
+        assert not hasattr(kernels, name), name

@@ -35,6 +35,7 @@ import pytest
 from cutting.laws import von_mises
 from sph import physics as ph
 from sph.engine import Body, Simulation
+from sph.smoothing import conservative_smoothing
 from tests.sph.helpers import ALL_STABILISATION, lattice, perfectly_plastic
 
 EVERYTHING = {"plasticity": {}, "failure": {}, "mass_scaling": {"factor": 4.0}, **ALL_STABILISATION}
@@ -75,10 +76,10 @@ def test_conservative_smoothing_conserves_momentum():
     nl = sim.nl
     ph.velocity_gradient(sim.x, sim.v, sim.vol, sim.h, nl.nbr, nl.nn, sim.L, None, sim.S)
     v2 = np.zeros_like(sim.v)
-    ph.conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig,
-                              np.zeros_like(sim.sig), sim.S, nl.nbr, nl.nn, 0.5, None, sim.mat_id,
-                              sim.mats, v2, np.zeros_like(sim.sig), np.zeros(sim.n),
-                              np.zeros(sim.n))
+    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig,
+                           np.zeros_like(sim.sig), sim.S, nl.nbr, nl.nn, 0.5, None, sim.mat_id,
+                           sim.mats, v2, np.zeros_like(sim.sig), np.zeros(sim.n),
+                           np.zeros(sim.n))
     sim.v[:] = v2
     P, L = sim.momentum()
     assert np.abs(P - P0).max() < 1e-13 * np.sum(sim.minert * np.linalg.norm(v2, axis=1))

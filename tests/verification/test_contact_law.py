@@ -95,25 +95,3 @@ def test_normal_force_energy_and_stiffness_rule():
     assert contact.contact_stiffness(AL6061_T6, None, 2.0) == pytest.approx(2.0 * Mw)
     assert contact.contact_stiffness(AL6061_T6, TOOL_STEEL, 1.0) == pytest.approx(Mw)
     assert contact.contact_stiffness(TOOL_STEEL, AL6061_T6, 1.0) == pytest.approx(Mw)
-
-
-def test_sph_contact_kernels_hold_the_shared_law():
-    from sph import contact as sc
-    from sph import physics
-
-    assert sc.coulomb_friction is contact.coulomb_friction
-    assert sc.normal_force is contact.normal_force
-    for name in ("_friction", "rigid_contact", "body_contact", "body_contact_reaction"):
-        assert not hasattr(physics, name), name
-
-
-@pytest.mark.fem
-def test_fem_contact_kernels_hold_the_shared_law():
-    from fem import contact as fc
-    from fem import kernels
-
-    assert fc.coulomb_friction is contact.coulomb_friction
-    assert fc.normal_force is contact.normal_force
-    assert fc.spring_energy is contact.spring_energy
-    for name in ("contact_rigid", "contact_deformable", "contact_segments", "_node_segment_force"):
-        assert not hasattr(kernels, name), name
