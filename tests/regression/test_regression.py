@@ -5,6 +5,11 @@ the baseline's travel). The pinned values in ``expected.json`` were produced by 
 (``python -m tests.regression.make_expected``); a change beyond the tolerances is a real change
 of the physics or numerics and must be explained (and the file regenerated) in the same commit.
 
+Re-pinned with issue 9 (one contact law, one run driver): SPH baseline Fc 90.76 → 92.73 kN/m
+(+2.2 %, Ft −4.54 → −3.63 kN/m) because SPH friction became the elastic-predictor Coulomb law
+that sticks (the rate-regularised law crept in stick); FE Fc 78.92 → 79.06 kN/m (+0.19 %)
+because the history gained its t = 0 row, which moves where the steady window may start.
+
 Tolerances: steady Fc and Ft within 3 % of the pinned Fc (the drift-test window mean of a
 noisy signal moves by about 1 % between thread counts), mass lost and particle/cell counts
 exact, status exact.
