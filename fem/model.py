@@ -49,6 +49,12 @@ class ExplicitModel:
     ``x`` (nn, 3) view of ``mesh.geometry.x`` [m]; ``v`` (nn, 2) velocity at the half step
     [m/s]; ``a`` (nn, 2) [m/s²]; ``sig`` (nc, nq, 4) [Pa]; ``eqps``, ``T`` (nc, nq); ``failed``
     (nc, nq) bool; ``alive`` (nc,) bool; ``mass`` (nn,) lumped mass [kg/m].
+
+    ``effects`` (``{name: params}``, default plasticity only) select the rows of the FE effect
+    table (:mod:`fem.effects`): they allocate the state (arrays of effects that are off are
+    empty), fill the stress-update switches :attr:`par`, name :attr:`kernels`, add their
+    phases and make up :meth:`state_dict`. ``friction``: the Coulomb μ, used with the friction
+    effect; ``cfl``: the Courant factor; ``bbar``: the mean-dilatation formulation.
     """
 
     def __init__(self, msh, cell_material, materials, effects: dict | None = None, *,

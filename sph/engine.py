@@ -1,10 +1,11 @@
 r"""The generic SPH engine: bodies of particles, each with a material, plus effects.
 
-A :class:`Simulation` is built once from a list of :class:`Body` and the effect table of a scene
-(``{name: {param: value}}``, as :meth:`cutting.Scene.effects_for` returns it). Only the kernels
-of the effects asked for are composed into the step (:attr:`Simulation.kernels` names them), and
-only their arrays are allocated; the compiled kernels receive ``None`` for the arrays of effects
-that are off, and numba compiles a specialisation with those branches pruned.
+A :class:`Simulation` is built once from a list of :class:`Body` and the effects of a scene
+(``{name: {param: value}}``, as :meth:`cutting.Scene.effects_for` returns it). What it allocates,
+which compiled phases its step runs (:attr:`Simulation.kernels` names them), what it
+checkpoints and which energy terms it books all come from the SPH effect table
+(:mod:`sph.effects`) for those effects; the compiled phases receive ``None`` for the arrays of
+effects that are off, and numba compiles a specialisation with those branches pruned.
 
 Time integration is the leapfrog (central difference)::
 
