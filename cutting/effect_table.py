@@ -30,7 +30,7 @@ or a line in the engine's table) — see CONTRIBUTING.md.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
@@ -63,11 +63,11 @@ class Row:
 
 @dataclass
 class Selection:
-    """The rows one engine instance runs (core rows first, then effects in table order)."""
+    """The rows one engine instance runs, in table order (its core rows and those of the effects
+    switched on)."""
 
     rows: list[Row]
     order: tuple[str, ...]
-    array_names: tuple[str, ...] = field(default=())
 
     def kernels(self, engine) -> list[str]:
         """Kernel names of the selected rows in the engine's step order (``order``)."""
@@ -177,15 +177,3 @@ class EffectTable:
                 setattr(engine, name, np.zeros(shape, dtype=dtype))
             else:
                 setattr(engine, name, None)
-        sel.array_names = tuple(names)
-
-    def describe(self) -> list[dict]:
-        """One dict per row (for docs and the ``effects`` CLI)."""
-        out = []
-        for r in self._rows:
-            out.append({"effect": r.effect or "(core)", "arrays": list(r.arrays),
-                        "params": list(r.params),
-                        "kernels": "derived" if callable(r.kernels) else list(r.kernels),
-                        "checkpoint": list(r.checkpoint), "energies": list(r.energies),
-                        "hooks": list(r.hooks)})
-        return out
