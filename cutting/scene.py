@@ -264,8 +264,8 @@ class Scene:
 
     def without_effect(self, method: str, name: str) -> Scene:
         """The scene with effect ``name`` off for ``method``, and every effect that needs it
-        (:func:`cutting.effects.requires_all`) off wherever it is listed, so the scene stays valid for both
-        methods: a shared effect (in ``[effects]``) goes off for every method, its dependents
+        (:func:`cutting.effects.requires_all`) off wherever it is listed, so the scene stays
+        valid for both methods: a shared effect (in ``[effects]``) goes off for every method, its dependents
         in every table; a method's own effect goes off in ``[method.effects]`` only."""
         from .scene_io import apply_overrides
 

@@ -91,11 +91,9 @@ class ExplicitModel:
         self.mass_factor = 1.0
         self.table = TABLE.select(self.effects, self)
         TABLE.allocate(self.table, self, {"nc": self.nc, "nq": self.nq, "nn": self.nn})
-        for name in ("eqps", "T"):  # state of effects that are off: empty, never read
-            if getattr(self, name) is None:
-                setattr(self, name, np.zeros((0, self.nq)))
-        if self.failed is None:
-            self.failed = np.zeros((0, self.nq), dtype=bool)
+        for name, dtype in (("eqps", float), ("T", float), ("failed", bool)):
+            if getattr(self, name) is None:  # state of an effect that is off: empty, never read
+                setattr(self, name, np.zeros((0, self.nq), dtype=dtype))
         self.table.setup(self, self.effects)
         self._force_hooks = self.table.hooks("forces")
         self.alive = np.ones(self.nc, dtype=bool)
@@ -349,8 +347,10 @@ class ExplicitModel:
                                        op=MPI.SUM))
 
     def cell_means(self):
-        """(ε̄p, T, σ) means per cell for output."""
-        return self.eqps.mean(axis=1), self.T.mean(axis=1), self.sig.mean(axis=1)
+        """(ε̄p, T, σ) means per cell for output (0 for a field whose effect is off)."""
+        z = np.zeros(self.nc)
+        return (self.eqps.mean(axis=1) if len(self.eqps) else z,
+                self.T.mean(axis=1) if len(self.T) else z, self.sig.mean(axis=1))
 
     def triangles(self) -> np.ndarray:
         """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""

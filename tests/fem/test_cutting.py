@@ -131,6 +131,29 @@ def test_hard_cases(tmp_path, name, travel, cells):
     assert json.loads((out / "summary.json").read_text())["status"] == summary["status"]
 
 
+@pytest.mark.parametrize("off", [("plasticity", "element_deletion"), ("element_deletion",)])
+def test_a_scene_without_an_effects_state_runs_and_writes_frames(tmp_path, off):
+    """Effects that are off allocate no state (empty ε̄p / T arrays): a cut with plasticity off
+    (elastic workpiece) or with element deletion off (no tearing integrated) still completes,
+    and its frames carry ε̄p and T as zeros where the effect is off (the study cases of
+    effect_cost and theory switch effects off this way)."""
+    import meshio
+
+    from fem import run as frun
+
+    scene = _scene("fig2-death-low", "0.004 in", ["resolution.cells_across_t0=4"])
+    for name in off:
+        scene = scene.without_effect("fem", name)
+    out = tmp_path / "run"
+    summary = frun.run(scene, out, progress=False)
+    assert summary["status"] == "complete"
+    frame = meshio.read(sorted((out / "frames").glob("*.vtu"))[-1])
+    eq = frame.cell_data["eqps"][0]
+    assert len(eq) == 2 * summary["n_cells"]
+    assert (np.all(eq == 0.0) if "plasticity" in off else eq.max() > 0.0)
+    assert np.all(frame.cell_data["T"][0] == 0.0)
+
+
 def test_resume_matches_a_straight_run(tmp_path):
     """A run stopped after 1500 steps (as if killed: no summary) and resumed from its last
     checkpoint ends in the same state as an uninterrupted run: same steps, time and energies
