@@ -54,6 +54,12 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def _shown(v) -> str:
+    """An effect parameter as `show` prints it: ``default`` for one left to its rule (e.g.
+    element deletion's critical value, which then follows the criterion)."""
+    return "default" if v is None else str(v)
+
+
 def _deg(x):
     return f"{math.degrees(x):.6g}°"
 
@@ -82,7 +88,7 @@ def cmd_show(args) -> int:
             continue
         eff = s.effects_for(method)
         print(f"#   {method} effects           " + ", ".join(
-            n + (f"({', '.join(f'{k}={v}' for k, v in p.items())})" if p else "")
+            n + (f"({', '.join(f'{k}={_shown(v)}' for k, v in p.items())})" if p else "")
             for n, p in eff.items()))
     if m.plastic:
         th = theory.for_scene(s)
