@@ -58,6 +58,9 @@ def _read_toml(path: Path, label: str) -> dict:
         raise SceneError("no such file", file=label) from None
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"not valid TOML: {exc}", file=label) from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"not UTF-8 text (byte {exc.start}): a scene file is TOML, which is "
+                         "UTF-8", file=label) from None
     except OSError as exc:
         raise SceneError(f"cannot read: {exc.strerror}", file=label) from None
 

@@ -120,18 +120,37 @@ def cmd_run(args) -> int:
     return 0 if summary["status"] in ("complete", "distorted") else 1
 
 
+def _read_run(run):
+    """(last frame, history, summary) of the run folder ``run``; a file that cannot be read
+    (not text, truncated, not its format) is one error naming it."""
+    from cutting import results
+    from studies.frames import last_frame
+
+    path = run / "frames.pvd"
+    try:
+        fr = last_frame(run)
+        path = run / "history.csv"
+        h = results.read_history(path)
+        path = run / "summary.json"
+        return fr, h, results.read_summary(run)
+    except FileNotFoundError:
+        raise SceneError("missing", file=str(path)) from None
+    except (UnicodeDecodeError, ValueError, IndexError, KeyError) as exc:
+        raise SceneError(f"cannot be read ({type(exc).__name__}): not a cutbench result file",
+                         file=str(path)) from None
+
+
 def cmd_plot(args) -> int:
     from pathlib import Path
 
-    from cutting import results
     from studies import plots
-    from studies.frames import draw, last_frame
+    from studies.frames import draw
 
     run = Path(args.run)
     if not (run / "scene.toml").exists():
         raise SceneError("not a run folder (no scene.toml)", file=str(run))
     s = sc.load(run / "scene.toml")
-    fr = last_frame(run)
+    fr, h, summ = _read_run(run)
     if fr is None:
         raise SceneError("the run has no frames yet", file=str(run))
     fig, axes = plots.figure(2, 1, width=5.6, height=4.6)
@@ -143,7 +162,6 @@ def cmd_plot(args) -> int:
     labels = {"eqps": "equivalent plastic strain ε̄p", "T": "tearing parameter T",
               "failed": "failed (1) / intact (0)", "alive": "alive (1) / deleted (0)"}
     fig.colorbar(art, ax=axes[0, 0], label=labels.get(args.field, args.field), shrink=0.8)
-    h = results.read_history(run / "history.csv")
     travel = h["time"] * s.process.cutting_speed / s.t0
     for q in ("Fc", "Ft"):
         plots.history(axes[0, 1], travel, h[q] / 1e3, q)
@@ -151,7 +169,6 @@ def cmd_plot(args) -> int:
     axes[0, 1].set_ylabel("force per unit width [N/mm]")
     axes[0, 1].grid(alpha=0.3)
     axes[0, 1].legend()
-    summ = results.read_summary(run)
     if summ:
         axes[0, 1].set_title(f"{summ['method']}: {summ['status']}, {summ['wall_time_s']:.0f} s",
                              fontsize=9)

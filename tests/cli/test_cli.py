@@ -82,3 +82,23 @@ def test_run_then_plot_as_a_user(tmp_path):
     assert (out / "final.png").stat().st_size > 10_000
     r = cutbench("plot", str(tmp_path / "nothing"))
     assert r.returncode == 2 and "Traceback" not in r.stderr
+    # a result file that is not what it should be: one line naming it, exit 2
+    (out / "history.csv").write_bytes(bytes(range(256)) * 2)
+    r = cutbench("plot", str(out))
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(lines) == 1 and "history.csv" in lines[0]
+
+
+def test_binary_scene_file_exit_2_one_line(tmp_path):
+    """A scene file that is not UTF-8 (here 300 random bytes): one line naming the file, exit
+    2, no traceback — for ``validate`` and for ``run``."""
+    import numpy as np
+
+    p = tmp_path / "noise.toml"
+    p.write_bytes(np.random.default_rng(1).integers(0, 256, 300, dtype=np.uint8).tobytes())
+    for args in (("validate", str(p)), ("run", str(p), "--method", "sph", "--quiet")):
+        r = cutbench(*args)
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+        assert len(lines) == 1 and str(p) in lines[0] and "UTF-8" in lines[0]

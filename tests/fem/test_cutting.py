@@ -206,3 +206,24 @@ def test_effects_select_what_is_assembled():
                                                   "fem.effects.mass_scaling={factor=16}"]))
     assert m16.total_mass() == pytest.approx(16 * m1.total_mass(), rel=1e-12)
     assert m16.stable_dt() == pytest.approx(4 * m1.stable_dt(), rel=1e-9)
+
+
+def test_time_step_collapse_ends_the_run_distorted(tmp_path, monkeypatch):
+    """The guard against a collapsing step (a cell crushed flat without turning over, or a
+    NaN): once the stable step falls below ``DT_COLLAPSE`` × the first one the run ends
+    ``distorted`` with the step-limiting live cell recorded, its Jacobian finite and not
+    inverted, and a finite summary. Forced here by raising the threshold above 1 (the step
+    is then "collapsed" before the first step is taken)."""
+    from fem import run as frun
+
+    scene = _scene("fig2-death-low", "0.004 in", ["resolution.cells_across_t0=4"])
+    monkeypatch.setattr(frun, "DT_COLLAPSE", 1.001)
+    out = tmp_path / "run"
+    summary = frun.run(scene, out, progress=False)
+    assert summary["status"] == "distorted"
+    d = summary["distortion"]
+    assert d["det_J"] > 0.0 and d["step"] == summary["steps"]  # crushed, not inverted
+    assert all(map(math.isfinite, [*d["centroid"], *sum(d["jacobian"], [])]))
+    assert summary["time"] < scene.process.duration
+    text = (out / "summary.json").read_text()
+    assert "NaN" not in text and "Infinity" not in text
