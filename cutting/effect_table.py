@@ -102,10 +102,13 @@ class Selection:
         return out
 
     def setup(self, engine, effects: dict) -> None:
-        """Call each selected row's ``setup`` with its effect's parameters."""
+        """Call each selected row's ``setup`` with the parameters the row declares (its
+        ``params``, taken from its effect's resolved table): a set-up that reads a parameter
+        its row does not declare fails, so the declaration stays true."""
         for r in self.rows:
             if r.setup is not None:
-                r.setup(engine, dict(effects.get(r.effect, {})) if r.effect else {})
+                given = effects.get(r.effect, {}) if r.effect else {}
+                r.setup(engine, {k: given[k] for k in r.params})
 
 
 class EffectTable:
@@ -114,6 +117,7 @@ class EffectTable:
     def __init__(self, engine: str, rows, *, order, phases=()):
         self.engine = engine
         self.order = tuple(order)
+        self._builtin_order = self.order
         self.phases = tuple(phases)
         self._rows: list[Row] = []
         for r in rows:
@@ -144,8 +148,11 @@ class EffectTable:
         return row
 
     def unregister(self, effect: str) -> None:
-        """Remove an effect's rows (tests and plug-ins that registered one)."""
+        """Remove an effect's rows (tests and plug-ins that registered one), and the kernel
+        names they brought into the step order that no remaining row names."""
         self._rows = [r for r in self._rows if r.effect != effect]
+        named = {k for r in self._rows if not callable(r.kernels) for k in r.kernels}
+        self.order = tuple(k for k in self.order if k in self._builtin_order or k in named)
 
     def select(self, effects: dict, engine) -> Selection:
         """The rows for the effects ``effects`` (``{name: params}``); an effect with no row is

@@ -61,11 +61,28 @@ def body_force():
                                energies={"external_work": "bf_w"},
                                hooks={"forces": fem_kernel}, setup=setup))
         fem_tables.append(ffx.TABLE)
+    orders = [sfx.TABLE.order, *(t.order for t in fem_tables)]
     yield eff
     effects.unregister("test_body_force")
     sfx.TABLE.unregister("test_body_force")
     for t in fem_tables:
         t.unregister("test_body_force")
+    # unregistering leaves the tables as they were: no row, no kernel name in the step order
+    for table, order in zip([sfx.TABLE, *fem_tables], orders, strict=True):
+        assert "test_body_force" not in table.effects() and "body_force" not in table.order
+        assert order != table.order and "body_force" in order
+
+
+def _check_free_fall(v, sig, t, dt_prev, energies):
+    """The closed form of the module docstring for velocities ``v`` (n, 2) at time ``t`` after
+    a last step ``dt_prev``; stress ``sig`` zero; booked work ≈ kinetic energy (the leapfrog
+    offset between half-step velocities is one step in 60, so 5 %)."""
+    v_exact = -G * (t - 0.5 * dt_prev)
+    np.testing.assert_allclose(v[:, 1], v_exact, rtol=1e-10)
+    np.testing.assert_allclose(v[:, 0], 0.0, atol=1e-12 * abs(v_exact))
+    assert np.abs(sig).max() < 1e-6 * al().yield_stress
+    assert energies["external_work"] == pytest.approx(energies["kinetic"], rel=0.05)
+    assert abs(energies["balance_error"]) < 0.05
 
 
 def test_registry_parses_the_new_effect(body_force):
@@ -91,13 +108,7 @@ def test_sph_runs_the_new_effect(body_force):
     assert "bf_w" in sim.state_dict()
     for _ in range(60):
         sim.step()
-    v_exact = -G * (sim.t - 0.5 * sim._dt_prev)
-    np.testing.assert_allclose(sim.v[:, 1], v_exact, rtol=1e-10)
-    np.testing.assert_allclose(sim.v[:, 0], 0.0, atol=1e-12 * abs(v_exact))
-    assert np.abs(sim.sig).max() < 1e-6 * al().yield_stress
-    e = sim.energies()
-    assert e["external_work"] == pytest.approx(e["kinetic"], rel=0.05)
-    assert abs(e["balance_error"]) < 0.05
+    _check_free_fall(sim.v, sim.sig, sim.t, sim._dt_prev, sim.energies())
 
 
 @pytest.mark.fem
@@ -113,10 +124,4 @@ def test_fem_runs_the_new_effect(body_force):
     m.initialise()
     for _ in range(60):
         assert m.step()
-    v_exact = -G * (m.time - 0.5 * m.dt_prev)
-    np.testing.assert_allclose(m.v[:, 1], v_exact, rtol=1e-10)
-    np.testing.assert_allclose(m.v[:, 0], 0.0, atol=1e-12 * abs(v_exact))
-    assert np.abs(m.sig).max() < 1e-6 * al().yield_stress
-    e = m.energies()
-    assert e["external_work"] == pytest.approx(e["kinetic"], rel=0.05)
-    assert abs(e["balance_error"]) < 0.05
+    _check_free_fall(m.v, m.sig, m.time, m.dt_prev, m.energies())

@@ -34,8 +34,9 @@ def test_resolve_fills_defaults_and_checks_requires():
 
 def test_engine_tables_match_the_registry():
     """Each engine's effect table has a row for exactly the effects the registry gives it;
-    an effect row checkpoints only arrays it allocates itself, and names only kernels that
-    have a place in the engine's step order."""
+    an effect row checkpoints only arrays it allocates itself, reads only parameters the
+    registry gives the effect in that engine, and names only kernels that have a place in the
+    engine's step order."""
     from fem.effects import TABLE as FEM
     from sph.effects import TABLE as SPH
 
@@ -45,5 +46,7 @@ def test_engine_tables_match_the_registry():
         for row in table.rows:
             if row.effect is not None:
                 assert set(row.checkpoint) <= set(row.arrays), row.effect
+                declared = set(fx.REGISTRY[row.effect].params[table.engine])
+                assert set(row.params) <= declared, (table.engine, row.effect)
             for k in ([] if callable(row.kernels) else row.kernels):
                 assert k in table.order, (table.engine, k)
