@@ -29,7 +29,8 @@ everything that is not physics:
   ``error``; a status string from :meth:`Engine.step` (``distorted``) ends it with that status.
 - **steady state** — :func:`cutting.steady.steady_forces` on the history (one threshold:
   :data:`cutting.steady.MIN_ROWS` rows).
-- **summary** — the common fields (status, method, scene, scene_hash, steps, time, wall_time_s
+- **summary** — the common fields (status, method, scene, separation (the model the method
+  ran, :mod:`cutting.separation`), scene_hash, steps, time, wall_time_s
   summed over the segments of a resumed run, peak_rss_mb, steady, energy, max_balance_error
   (largest |balance_error| of the rows after t = 0), versions, error), then
   :meth:`Engine.summary_fields`.
@@ -268,7 +269,7 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     fields = engine.summary_fields(wall)
     summary = {
         "status": status, "method": engine.method, "scene": scene.name,
-        "scene_hash": scene.hash, "steps": engine.steps, "time": engine.t,
+        "separation": scene.separation_for(engine.method).describe(), "scene_hash": scene.hash, "steps": engine.steps, "time": engine.t,
         "wall_time_s": wall, "peak_rss_mb": peak_rss_mb(), "steady": steady_forces(hist),
         "energy": engine.energies(),
         "max_balance_error": float(np.max(np.abs(hist["balance_error"][1:])))

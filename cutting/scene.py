@@ -2,8 +2,9 @@
 
 A scene is a TOML file (see ``cutting/scenes/baseline.toml``, a commented template) with the
 tables ``[material]``, ``[tool]``, ``[workpiece]``, ``[process]``, ``[resolution]``,
-``[effects]``, ``[outputs]``, and the per-method numerics ``[sph]`` / ``[fem]`` (each with its own
-``effects`` sub-table). Dimensional values are strings with units (``"0.01 in"``); everything is
+``[effects]``, ``[separation]`` (:mod:`cutting.separation`), ``[outputs]``, and the per-method
+numerics ``[sph]`` / ``[fem]`` (each with its own ``effects`` and optional ``separation``
+sub-table). Dimensional values are strings with units (``"0.01 in"``); everything is
 held in SI. ``base = "NAME"`` (a built-in name or a path relative to the file) starts from
 another scene and overrides what the file says (tables merge key by key; arrays are replaced).
 
@@ -37,8 +38,10 @@ from dataclasses import dataclass
 from . import effects as fx
 from . import spec
 from .errors import SceneError
+from . import separation as sepm
 from .material import Material
 from .scene_toml import dumps_toml
+from .separation import Separation
 from .tool import Tool
 
 HASH_VERSION = "cutbench-scene-1"
@@ -185,6 +188,9 @@ class Scene:
     sph: SPHSettings = SPHSettings()
     fem: FEMSettings = FEMSettings()
     outputs: Outputs = Outputs()
+    separation: Separation = Separation()
+    sph_separation: Separation | None = None  # [sph.separation]: the SPH method's own model
+    fem_separation: Separation | None = None  # [fem.separation]
     source: str | None = dataclasses.field(default=None, compare=False)
 
     def __post_init__(self):
@@ -216,6 +222,21 @@ class Scene:
                                  "the cut line)", key=f"resolution.grading[{k}].depth", file=src)
         for method in fx.ENGINES:
             self.effects_for(method)  # every method's effect set must resolve
+            if method in self.separation_for(method).info.engines:  # else refused at run time
+                self.check_separation(method)
+
+    def separation_for(self, method: str) -> Separation:
+        """The separation model ``method`` runs (its own table, else the shared one)."""
+        own = {"sph": self.sph_separation, "fem": self.fem_separation}.get(method)
+        return own if own is not None else self.separation
+
+    def check_separation(self, method: str) -> None:
+        """Raise SceneError unless ``method`` can run its separation model with its effects
+        (:func:`cutting.separation.check`)."""
+        own = {"sph": self.sph_separation, "fem": self.fem_separation}.get(method)
+        key = f"{method}.separation" if own is not None else "separation"
+        sepm.check(self.separation_for(method), method, self.effects_for(method), key=key,
+                   file=self.source)
 
     # -- what the engines read ------------------------------------------------------------
     def effects_for(self, method: str) -> dict[str, dict]:
@@ -226,8 +247,9 @@ class Scene:
         return fx.resolve(self.effects, specific, method, file=self.source)
 
     def check_method(self, method: str) -> None:
-        """Raise SceneError unless ``method`` can run this scene."""
+        """Raise SceneError unless ``method`` can run this scene (effects and separation)."""
         self.effects_for(method)
+        self.check_separation(method)
 
     @property
     def t0(self) -> float:
@@ -293,8 +315,11 @@ class Scene:
             "resolution": {**spec.dump(self.resolution),
                            "grading": [spec.dump(z) for z in self.resolution.grading]},
             "effects": _effects_dump(self.effects),
-            "sph": {**spec.dump(self.sph), "effects": _effects_dump(self.sph_effects)},
-            "fem": {**spec.dump(self.fem), "effects": _effects_dump(self.fem_effects)},
+            "separation": spec.dump(self.separation),
+            "sph": {**spec.dump(self.sph), "effects": _effects_dump(self.sph_effects),
+                    **_own_separation(self.sph_separation)},
+            "fem": {**spec.dump(self.fem), "effects": _effects_dump(self.fem_effects),
+                    **_own_separation(self.fem_separation)},
             "outputs": spec.dump(self.outputs),
         }
 
@@ -334,6 +359,10 @@ def _canonical(x):
             except ValueError:
                 pass
     return x
+
+
+def _own_separation(sep: Separation | None) -> dict:
+    return {} if sep is None else {"separation": spec.dump(sep)}
 
 
 def _effects_dump(table: dict) -> dict:

@@ -35,9 +35,10 @@ from . import spec
 from . import tool as tl
 from .errors import SceneError
 from .scene import FEMSettings, Outputs, Process, Resolution, Scene, SPHSettings, Workpiece, Zone
+from .separation import Separation
 
 _TOP_KEYS = ("base", "name", "description", "material", "tool", "workpiece", "process",
-             "resolution", "effects", "sph", "fem", "outputs")
+             "resolution", "effects", "separation", "sph", "fem", "outputs")
 
 def builtin_names() -> list[str]:
     """Names of the built-in scenes (the TOML files shipped in ``cutting/scenes``)."""
@@ -193,6 +194,7 @@ def _build_scene(raw: dict, label: str) -> Scene:
     process_raw = _section(raw, "process", label)
     res_raw = dict(_section(raw, "resolution", label))
     outputs_raw = _section(raw, "outputs", label, False)
+    sep_raw = _section(raw, "separation", label, False)
     if "material" not in raw:
         raise SceneError("missing table", file=label, key="material")
 
@@ -216,12 +218,20 @@ def _build_scene(raw: dict, label: str) -> Scene:
                   for k, z in enumerate(grading_raw))
     resolution = part("resolution", lambda: spec.build(Resolution, res_raw, grading=zones))
     outputs = part("outputs", lambda: spec.build(Outputs, outputs_raw))
+    separation = part("separation", lambda: spec.build(Separation, sep_raw))
+    own_sep = {}
+    for method, table in (("sph", sph_raw), ("fem", fem_raw)):
+        if "separation" in table:
+            own = table.pop("separation")
+            own_sep[method] = part(f"{method}.separation", lambda own=own: spec.build(Separation,
+                                                                                      own))
     sph = part("sph", lambda: spec.build(SPHSettings, sph_raw))
     fem = part("fem", lambda: spec.build(FEMSettings, fem_raw))
     return Scene(name=name, description=raw.get("description", ""), material=material,
                  tool=tool, workpiece=workpiece, process=process, resolution=resolution,
                  effects=shared, sph_effects=sph_fx, fem_effects=fem_fx, sph=sph, fem=fem,
-                 outputs=outputs, source=label)
+                 outputs=outputs, separation=separation, sph_separation=own_sep.get("sph"),
+                 fem_separation=own_sep.get("fem"), source=label)
 
 
 def load(ref: str | Path, overrides=()) -> Scene:

@@ -1,7 +1,8 @@
 """Field specifications shared by the frozen configuration dataclasses and the TOML loader.
 
 Each configuration field is declared once, with its unit, range and one-line meaning
-(:func:`quantity`, :func:`number`, :func:`integer`, :func:`text`, :func:`flag`, and
+(:func:`quantity`, :func:`number`, :func:`integer`, :func:`text`, :func:`choice`,
+:func:`flag`, and
 :func:`nested` for a sub-table its owner reads). The same
 declaration drives
 
@@ -50,6 +51,11 @@ def integer(doc: str, default=_MISSING, **bounds):
 def text(doc: str, default=_MISSING):
     """Free text (names, descriptions)."""
     return _field("text", doc, default)
+
+
+def choice(doc: str, options: tuple, default=_MISSING):
+    """One of ``options`` (strings)."""
+    return _field("choice", doc, default, options=tuple(options))
 
 
 def flag(doc: str, default=_MISSING):

@@ -135,7 +135,8 @@ def update_stress(cells, pts, par, acc):
     (:func:`~cutting.laws.material_update`: rotation, failed-point law / radial return /
     Hooke, tearing, failure now with its released energy). ``par.delete``: a cell whose mean
     criterion (ε̄p or T) reaches ``par.critical`` (≤ 0: the material's T_crit) dies now
-    (``dead_now`` flag; its stress is zeroed, ``alive`` cleared).
+    (``dead_now`` flag; its stress is zeroed, ``alive`` cleared). Tearing, point failure and
+    death act only in cells with ``cells.crit`` set (the separation model's locus).
 
     ``acc`` receives the energies (see :data:`ACCUMULATORS`) and, in ``dt_min``, the smallest
     ``ℓ/c · (√(1+ξ²) − ξ)`` over the live cells, ξ the bulk-viscosity damping ratio
@@ -177,6 +178,9 @@ def update_stress(cells, pts, par, acc):
         th /= vol
         e_cell = 0.0
         crit_sum = 0.0
+        on = cells.crit[c]  # the separation model's locus: the criterion acts only here
+        tear = par.tearing and on
+        fail = par.failure and on
         p2m = 0.0
         for q in range(nq):
             dexx, deyy, dexy, wdt = strain_increment(L[c, q, 0], L[c, q, 1], L[c, q, 2],
@@ -190,16 +194,16 @@ def update_stress(cells, pts, par, acc):
             syy = sig[c, q, 1]
             sxy = sig[c, q, 3]
             ep = pts.eqps[c, q] if par.plastic else 0.0
-            Tq = pts.T[c, q] if par.tearing else 0.0
-            fq = pts.failed[c, q] if par.failure else False
+            Tq = pts.T[c, q] if tear else 0.0
+            fq = pts.failed[c, q] if fail else False
             nxx, nyy, nzz, nxy, ep, dep, dwp, Tq, fq, rel = material_update(
                 sxx, syy, sig[c, q, 2], sxy, dexx, deyy, dexy, wdt, ep, Tq, fq, mats, m,
-                par.plastic, par.tearing, par.failure)
+                par.plastic, tear, fail)
             if par.plastic:
                 pts.eqps[c, q] = ep
-            if par.tearing:
+            if tear:
                 pts.T[c, q] = Tq
-            if par.failure:
+            if fail:
                 pts.failed[c, q] = fq
             w_pl += dwp * dv
             w_rel += rel * dv
@@ -217,7 +221,7 @@ def update_stress(cells, pts, par, acc):
             elif par.delete == DELETE_TEARING:
                 crit_sum += Tq
         p2m /= vol
-        if par.delete != DELETE_NONE:
+        if par.delete != DELETE_NONE and on:
             lim = par.critical if par.critical > 0.0 else mats[m, M_TCRIT]
             if par.plastic and mats[m, M_PLASTIC] > 0.0 and crit_sum / nq >= lim:
                 alive[c] = False

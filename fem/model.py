@@ -54,11 +54,13 @@ class ExplicitModel:
     table (:mod:`fem.effects`): they allocate the state (arrays of effects that are off are
     empty), fill the stress-update switches :attr:`par`, name :attr:`kernels`, add their
     phases and make up :meth:`state_dict`. ``friction``: the Coulomb μ, used with the friction
-    effect; ``cfl``: the Courant factor; ``bbar``: the mean-dilatation formulation.
+    effect; ``cfl``: the Courant factor; ``bbar``: the mean-dilatation formulation;
+    ``criterion_cells`` (nc,) bool: where the failure criterion may act (None: everywhere).
     """
 
     def __init__(self, msh, cell_material, materials, effects: dict | None = None, *,
-                 cfl: float = 0.5, bbar: bool = True, friction: float = 0.0):
+                 cfl: float = 0.5, bbar: bool = True, friction: float = 0.0,
+                 criterion_cells=None):
         self.mesh = msh
         self.effects = {k: dict(v) for k, v in ({"plasticity": {}} if effects is None
                                                  else effects).items()}
@@ -99,8 +101,10 @@ class ExplicitModel:
         self.alive = np.ones(self.nc, dtype=bool)
         self.ell = np.zeros(self.nc)
         self.area = np.zeros(self.nc)
+        self.crit = np.ascontiguousarray(True if criterion_cells is None else criterion_cells,
+                                         dtype=bool) * np.ones(self.nc, dtype=bool)
         self.cells_rec = K.Cells(self.L, self.wq, self.mat_id, self.mats, self.alive, self.ell,
-                                 self.dead_now)
+                                 self.dead_now, self.crit)
         self.points = K.Points(self.sig, self.eqps, self.T, self.failed, self.sig_force)
         self.time = 0.0
         self.step_count = 0
@@ -373,10 +377,9 @@ class ExplicitModel:
         return out
 
     def state_dict(self) -> dict:
-        """Everything a resumed run needs on a model freshly built from the same scene: the
-        effect table's checkpoint arrays, the stress update's accumulators, the energies, time,
-        step count, the previous step, the external power and the energies pending for
-        t_{n+1}."""
+        """What a resumed run needs on a model freshly built from the same scene: the table's
+        checkpoint arrays, accumulators, energies, time, steps, previous step, external power
+        and the energies pending for t_{n+1}."""
         d = {name: np.array(getattr(self, name)) for name in self.table.checkpoint()}
         d["acc"] = np.array(self.acc)
         d.update({f"energy_{k}": v for k, v in vars(self.energy).items()})

@@ -17,8 +17,10 @@ import numpy as np
 
 #: the cell arrays the stress update reads: ``L`` (nc, nq, 5), ``wq`` (nq,) weights,
 #: ``mat_id`` (nc,), ``mats`` the material table (:func:`cutting.laws.material_row`),
-#: ``alive`` (nc,) bool, ``ell`` (nc,) characteristic length [m], ``dead_now`` (nc,) bool out
-Cells = namedtuple("Cells", "L wq mat_id mats alive ell dead_now")
+#: ``alive`` (nc,) bool, ``ell`` (nc,) characteristic length [m], ``dead_now`` (nc,) bool out,
+#: ``crit`` (nc,) bool: the failure criterion (tearing, failure, element death) may act here —
+#: the locus of the scene's separation model (:func:`cutting.separation.locus`)
+Cells = namedtuple("Cells", "L wq mat_id mats alive ell dead_now crit")
 #: the quadrature-point state: ``sig`` (nc, nq, 4), ``eqps``, ``T`` (nc, nq), ``failed``
 #: (nc, nq) bool — size 0 when their effect is off — and ``sig_force`` (nc, nq*4) out
 Points = namedtuple("Points", "sig eqps T failed sig_force")

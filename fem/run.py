@@ -24,7 +24,9 @@ Effects (``scene.effects_for("fem")``, handed to the model, which derives what i
 its effect table :mod:`fem.effects`): ``plasticity``, ``failure`` (tearing parameter; a failed
 point keeps only compressive pressure), ``element_deletion`` (criterion ε̄p or T; critical
 value 1.0 for ε̄p and the material's ``critical_tearing`` for T unless the scene gives
-``critical``), ``friction`` (μ of ``[process]``), ``elastic_tool``, ``artificial_viscosity``
+``critical``) — both only in the cells of the separation model's locus
+(:mod:`cutting.separation`: every cell for ``material``, the parting row for ``cut_line``;
+``none`` is refused) — ``friction`` (μ of ``[process]``), ``elastic_tool``, ``artificial_viscosity``
 (bulk viscosity), ``mass_scaling`` (density × factor). No ``hourglass_control``: the B-bar Q1
 element with 2×2 Gauss deviatoric integration has no hourglass modes.
 """
@@ -40,6 +42,7 @@ from cutting import results
 from cutting.contact import contact_stiffness
 from cutting.driver import drive
 from cutting.laws import material_row
+from cutting.separation import locus
 
 from . import mesh as fmesh
 from .model import Contact, ExplicitModel
@@ -86,8 +89,12 @@ def build(scene):
     if scene.tool.elastic:
         rows.append(material_row(scene.tool.material, plastic=False))
     mat_id = np.where(body == fmesh.TOOL, 1, 0)
+    centroid_y = msh.geometry.x[np.asarray(msh.geometry.dofmaps[0])][:, :, 1].mean(axis=1)
+    crit = locus(centroid_y, scene.fine_spacing, scene.separation_for("fem"))
+    if crit is not None:
+        crit &= body == fmesh.WORKPIECE
     model = ExplicitModel(msh, mat_id, rows, fx, cfl=scene.fem.cfl,
-                          friction=scene.process.friction)
+                          friction=scene.process.friction, criterion_cells=crit)
     V = scene.process.cutting_speed
     work_cells = np.flatnonzero(body == fmesh.WORKPIECE)
     work_nodes = model.nodes_of_cells(work_cells)

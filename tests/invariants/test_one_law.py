@@ -54,7 +54,8 @@ def test_fem_quadrature_update_equals_the_pointwise_law():
     Lq[0, :, 4] = 1.0  # det J
     mats = laws.material_row(m)[None, :]
     cells = K.Cells(Lq, np.full(nq, 0.25), np.zeros(1, dtype=np.int64), mats,
-                    np.ones(1, dtype=np.bool_), np.ones(1), np.zeros(1, dtype=np.bool_))
+                    np.ones(1, dtype=np.bool_), np.ones(1), np.zeros(1, dtype=np.bool_),
+                    np.ones(1, dtype=np.bool_))
     pts = K.Points(np.zeros((1, nq, 4)), np.zeros((1, nq)), np.zeros((1, nq)),
                    np.zeros((1, nq), dtype=np.bool_), np.zeros((1, 4 * nq)))
     par = K.record(K.STRESS_PARAMS)

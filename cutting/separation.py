@@ -1,0 +1,105 @@
+r"""Separation models: how the chip leaves the workpiece (one registry, both methods).
+
+A scene names its model in ``[separation]`` (shared) and may override it per method in
+``[sph.separation]`` / ``[fem.separation]``; every summary and report names the model a run used.
+
+* ``material`` — the failure criterion acts everywhere (the report's SPH wording: the tearing
+  parameter of SAND97-1961 §2; FE element death everywhere is *erosion*: it deletes chip
+  material as well as the parting layer). Kept for the report's Figs. 4 and 6.
+* ``cut_line`` — the criterion acts only on a prescribed locus about the cut line ``y = 0`` (the
+  report's "special layer" of the FE example): points whose *initial* height lies strictly
+  within ``band`` × the fine spacing of it. SPH: particles at ±s/2 with the default band = 1
+  (one spacing either side); FE: the parting row of cells centred on the cut line (their
+  centroids at y = 0; the rows beside it, at ±s, lie outside).
+* ``none`` — kinematic separation: no failure criterion at all; particles the tool wedges apart
+  beyond the kernel support simply stop interacting (the ETH IWF SPH cutting codes work so).
+  SPH only: an FE mesh cannot part without deleting cells or remeshing, so the FE method refuses
+  it with a message naming the key.
+
+The *criterion* is an effect (SPH/FE ``failure``: the tearing parameter; FE
+``element_deletion``); the model says where it may act. ``none`` with a criterion effect switched
+on is a contradiction and is refused (switch the effect off). :func:`locus` is the one rule for
+both engines (particles and cell centroids).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import spec
+from .errors import SceneError
+
+
+@dataclass(frozen=True)
+class SeparationModel:
+    """A named separation model: its meaning, where the criterion acts, the methods with it."""
+
+    name: str
+    meaning: str
+    locus: str          # everywhere | cut_line | nowhere
+    engines: tuple[str, ...]
+
+
+MODELS: dict[str, SeparationModel] = {m.name: m for m in (
+    SeparationModel("material", "the failure criterion everywhere (SPH tearing; FE element death "
+                    "everywhere is erosion)", "everywhere", ("sph", "fem")),
+    SeparationModel("cut_line", "the failure criterion only on the cut-line locus (SPH: within "
+                    "band spacings of y = 0; FE: the parting row)", "cut_line", ("sph", "fem")),
+    SeparationModel("none", "kinematic separation, no failure criterion (SPH only)", "nowhere",
+                    ("sph",)),
+)}
+
+#: effects that are a failure criterion (the separation model says where they act)
+CRITERIA = ("failure", "element_deletion")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Separation:
+    """The separation model of a scene (``[separation]``, or a method's own table)."""
+
+    model: str = spec.choice("separation model (cutting.separation.MODELS)", tuple(MODELS),
+                             "material")
+    band: float = spec.number("half-width of the cut_line locus, in fine spacings", 1.0,
+                              gt=0.0, le=10.0)
+
+    def __post_init__(self):
+        spec.check(self)
+
+    @property
+    def info(self) -> SeparationModel:
+        return MODELS[self.model]
+
+    def describe(self) -> str:
+        """One line for summaries and reports, e.g. ``cut_line (band 1 spacing)``."""
+        if self.model == "cut_line":
+            return f"cut_line (band {self.band:g} spacing)"
+        return self.model
+
+
+def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -> None:
+    """Refuse a model the method lacks, and ``none`` with a failure criterion switched on."""
+    m = sep.info
+    if method not in m.engines:
+        raise SceneError(f"the {method} method has no separation model {sep.model!r} (an FE mesh "
+                         "cannot part without deleting cells or remeshing): use 'material' or "
+                         "'cut_line'", key=f"{key}.model", file=file)
+    on = [c for c in CRITERIA if c in effects]
+    if m.locus == "nowhere" and on:
+        raise SceneError(f"'none' is kinematic separation, but the {method} method has the "
+                         f"failure criterion {', '.join(on)} switched on: switch it off "
+                         f"({', '.join(f'{c} = false' for c in on)}) or choose 'material' or "
+                         "'cut_line'", key=f"{key}.model", file=file)
+
+
+def locus(y0, spacing: float, sep: Separation) -> np.ndarray | None:
+    """Where the criterion may act, from initial heights ``y0`` (n,) [m] (cut line y = 0) and the
+    fine ``spacing``: None for everywhere, else a bool mask (all False for ``none``)."""
+    where = sep.info.locus
+    y0 = np.asarray(y0, dtype=float)
+    if where == "everywhere":
+        return None
+    if where == "nowhere":
+        return np.zeros(y0.shape, dtype=bool)
+    return np.abs(y0) < sep.band * spacing * (1.0 - 1e-9)
