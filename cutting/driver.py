@@ -33,7 +33,9 @@ everything that is not physics:
   ran, :mod:`cutting.separation`), scene_hash, steps, time, wall_time_s
   summed over the segments of a resumed run, peak_rss_mb, steady, energy, max_balance_error
   (largest |balance_error| of the rows after t = 0), versions, error), then
-  :meth:`Engine.summary_fields`.
+  :meth:`Engine.summary_fields`, and ``work_shares`` (:func:`work_shares`: each energy term and
+  each numerical dissipation the engine itemises under ``dissipation`` over the external
+  work).
 - **progress** — :class:`cutting.progress.Progress`, showing the extra columns of the last row.
 
 ``max_steps`` stops the run after that many steps as if killed (history closed, no summary,
@@ -277,6 +279,21 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
         "versions": {**versions(), **fields.pop("versions", {})},
     }
     summary.update(fields)
+    summary["work_shares"] = work_shares(summary["energy"], summary.get("dissipation"))
     if error:
         summary["error"] = error
     return folder.finish(summary)
+
+
+def work_shares(energy: dict, dissipation: dict | None = None) -> dict:
+    """Each energy term (and each numerical dissipation of ``dissipation``, J/m by name) as a
+    share of the external work: where the input work went (e.g. plastic 0.6, friction 0.3,
+    viscous 0.05). Empty without external work."""
+    ext = float(energy.get("external_work", 0.0))
+    if not ext:
+        return {}
+    out = {k: float(v) / ext for k, v in energy.items()
+           if k not in ("external_work", "balance_error") and v is not None}
+    for k, v in (dissipation or {}).items():
+        out[f"dissipation.{k}"] = float(v) / ext
+    return out

@@ -1,11 +1,15 @@
-"""Study ``fig2``: element death at two critical plastic strains (FE) vs SPH separation.
+"""Study ``fig2``: element death at two critical plastic strains (FE) vs the SPH separation models.
 
 SAND97-1961 Fig. 2: "A finite element calculation of orthogonal cutting of Al 6061-T6 in which
 material separation is achieved by 'killing off' elements that experience excessive plastic
 strain." The FE model runs ``fig2-death-low`` (critical ε̄p = 0.5) and ``fig2-death-high``
-(1.5); SPH runs the same cutting conditions with tearing-parameter separation (no mass removed).
-Reported: the chip and ε̄p maps at the end of the cut, Fc/Ft histories, mass lost, dead cells,
-orphaned nodes and the worst element quality.
+(1.5) with death everywhere — *erosion*: it deletes chip cells too, and the table gives the
+share of the swept chip layer it deleted. SPH runs the same cutting conditions with each
+separation model of :mod:`cutting.separation`: ``material`` (tearing everywhere), ``cut_line``
+(tearing only within one spacing of the cut line) and ``none`` (kinematic, no criterion); no
+mass is removed. Reported: the chip and ε̄p maps at the end of the cut, Fc/Ft histories, mass
+lost, the deleted share of the chip, chip continuity (connected pieces, share of the largest),
+failed particles inside the chip body, dead cells, orphaned nodes and the worst element quality.
 """
 
 from __future__ import annotations
@@ -19,6 +23,10 @@ from studies.frames import draw, last_frame, triangle_quality
 from studies.runner import Case
 
 RESOLUTION = {"quick": 6, "full": 24}
+#: the SPH separation models run beside FE element death, as scene overrides of fig2-death-low
+SPH_MODELS = {"material": ('separation.model="material"',),
+              "cut_line": ('separation.model="cut_line"',),
+              "none": ('separation.model="none"', "sph.effects.failure=false")}
 
 
 class Fig2(Study):
@@ -33,12 +41,18 @@ class Fig2(Study):
         n = RESOLUTION[level]
         lo = level_scene("fig2-death-low", level, n)
         hi = level_scene("fig2-death-high", level, n)
-        return [Case(lo, "fem", "FE, critical ε̄p 0.5"), Case(hi, "fem", "FE, critical ε̄p 1.5"),
-                Case(lo, "sph", "SPH, tearing separation")]
+        sph = {m: level_scene("fig2-death-low", level, n, extra)
+               for m, extra in SPH_MODELS.items()}
+        return [Case(lo, "fem", "FE erosion, critical ε̄p 0.5"),
+                Case(hi, "fem", "FE erosion, critical ε̄p 1.5"),
+                *(Case(sph[m], "sph", f"SPH {m}") for m in SPH_MODELS)]
 
     def write(self, rep, done, root, level):
         cases = [c for c in self.cases(level) if c in done]
-        fig, axes = plots.figure(len(cases) or 1, 1, width=4.4, height=4.0)
+        ncol = min(len(cases), 3) or 1
+        fig, axes = plots.figure(ncol, -(-max(len(cases), 1) // ncol), width=4.2, height=3.6)
+        for ax in axes.flat[len(cases):]:
+            ax.set_visible(False)
         rows, head = [], {}
         art = None
         for k, c in enumerate(cases):
@@ -46,7 +60,7 @@ class Fig2(Study):
             fr = last_frame(c.folder(root))
             qmin = None
             if fr is not None:
-                art = draw(axes[0, k], fr, c.scene, vmax=2.0,
+                art = draw(axes.flat[k], fr, c.scene, vmax=2.0,
                            title=f"{c.label}\n{s.get('status')}, t = {fr.time * 1e6:.0f} µs")
                 if fr.triangles is not None:
                     alive = fr.cell_data.get("alive", np.ones(len(fr.triangles))) > 0.5
@@ -54,12 +68,16 @@ class Fig2(Study):
             st = s.get("steady") or {}
             rows.append([c.label, s.get("status"), st.get("Fc", np.nan) / 1e3,
                          st.get("Ft", np.nan) / 1e3, 100 * s.get("mass_lost_fraction", 0.0),
+                         _pct(s.get("chip_deleted_share")), s.get("chip_components", "—"),
+                         _pct(s.get("chip_largest_share")), _pct(s.get("failed_in_chip_share")),
                          s.get("dead_cells", "—"), s.get("orphan_nodes", "—"), qmin,
                          s.get("n_cells", s.get("n_particles")), s.get("wall_time_s")])
             head[c.label] = {"status": s.get("status"),
-                             "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0)}
+                             "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0),
+                             "chip_deleted_percent": _pct(s.get("chip_deleted_share")),
+                             "chip_components": s.get("chip_components")}
         if art is not None:
-            fig.colorbar(art, ax=list(axes[0]), label="equivalent plastic strain ε̄p",
+            fig.colorbar(art, ax=list(axes.flat), label="equivalent plastic strain ε̄p",
                          shrink=0.8)
         plots.save(fig, rep.figure("fig2_chips.png", "Chip and ε̄p at the end of the cut "
                                                      "(deleted cells are not drawn)"))
@@ -77,8 +95,18 @@ class Fig2(Study):
         plots.save(fig, rep.figure("fig2_forces.png", "Cutting and thrust force histories "
                                    "(thin: samples; bold: moving average over 0.5 t0 of travel)"))
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
-                           "dead cells", "orphan nodes", "worst triangle quality",
-                           "cells / particles", "wall s"], rows,
-                  caption="Element death vs SPH separation (quality: 4√3A/Σl², 1 = equilateral, "
-                          "≤ 0 inverted; FE quads are drawn as two triangles)")
+                           "chip deleted %", "chip pieces", "largest piece %",
+                           "failed in chip %", "dead cells", "orphan nodes",
+                           "worst triangle quality", "cells / particles", "wall s"], rows,
+                  caption="Element death (erosion) vs the SPH separation models. Chip deleted: "
+                          "dead share of the chip-layer cells the tool has passed; chip pieces: "
+                          "connected components of chip material (cutting.chip); failed in "
+                          "chip: failed particles inside the chip body, share of chip "
+                          "particles. Quality: 4√3A/Σl², 1 = equilateral, ≤ 0 inverted; FE "
+                          "quads are drawn as two triangles.")
         return head
+
+
+def _pct(x):
+    """A share as a percentage, or '—' when the run has none."""
+    return "—" if x is None else 100.0 * float(x)

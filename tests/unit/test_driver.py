@@ -119,3 +119,17 @@ def test_sampling_interval_and_steady_threshold():
     t = np.linspace(0, 1, steady.MIN_ROWS - 1)
     flat = {"time": t, "Fc": np.ones_like(t), "Ft": np.ones_like(t), "M": np.zeros_like(t)}
     assert steady.steady_forces(flat) is None
+
+
+def test_work_shares_divide_each_term_by_the_external_work():
+    """Where the input work went: energies {external 10, plastic 6, friction 3, viscous 1} J/m
+    and an itemised dissipation {artificial_viscosity 0.5} give shares 0.6, 0.3, 0.1 and 0.05;
+    no external work gives no shares."""
+    from cutting.driver import work_shares
+
+    e = {"external_work": 10.0, "plastic": 6.0, "friction": 3.0, "viscous": 1.0,
+         "balance_error": 0.0}
+    w = work_shares(e, {"artificial_viscosity": 0.5})
+    assert w == {"plastic": 0.6, "friction": 0.3, "viscous": 0.1,
+                 "dissipation.artificial_viscosity": 0.05}
+    assert work_shares({"external_work": 0.0, "plastic": 1.0}) == {}
