@@ -6,7 +6,21 @@ and the means of its two halves differ by at most ``tol`` × |mean| — each all
 two standard errors of the estimate, so that noise alone does not hide a steady state.
 Candidate windows start at ``start_fractions`` of the record; the window must span at least
 ``min_fraction`` of it. The steady value is the window mean, its spread the standard deviation
-over the window.
+over the window, and its standard error ``se`` the **batch-means** standard error of the window
+mean (:func:`batch_means_se`): the rows of a force history are correlated (a row is a
+time-average over an interval shorter than the force's correlation time), so σ/√n would
+understate the uncertainty of the mean.
+
+Batch means (Flegal & Jones, "Batch means and spectral variance estimators in Markov chain
+Monte Carlo", Ann. Statist. 38 (2010) 1034–1070): the n values are cut into b = ⌊√n⌋
+contiguous batches of m = ⌊n/b⌋ values (the first n − b·m values are dropped: the trailing
+part of the window is kept), batch means Ȳ_k, and
+
+    σ̂²_BM = m / (b − 1) · Σ_k (Ȳ_k − Ȳ)²,      se = √(σ̂²_BM / (b·m))
+
+a consistent estimate of the asymptotic variance of the mean for a stationary, mixing series
+(batch size ⌊√n⌋ is their recommended rule). For an AR(1) series of correlation ρ and marginal
+standard deviation σ it tends to σ/√n · √((1 + ρ)/(1 − ρ)); for white noise to σ/√n.
 
 A run's steady forces (:func:`steady_forces`, what ``summary.json`` reports for both engines)
 are sought only in a history of at least :data:`MIN_ROWS` rows, the t = 0 row included: a run
@@ -66,29 +80,56 @@ def steady_window(t, f, *, tol: float = 0.02, min_fraction: float = 0.2,
     return None
 
 
+def batch_means_se(f) -> float | None:
+    """Batch-means standard error of the mean of the series ``f`` (module doc: b = ⌊√n⌋
+    contiguous batches of m = ⌊n/b⌋ values); None with fewer than 4 values (2 batches of 2)."""
+    f = np.asarray(f, dtype=float)
+    n = len(f)
+    b = int(np.sqrt(n))
+    if n < 4 or b < 2:
+        return None
+    m = n // b
+    y = f[n - b * m:].reshape(b, m).mean(axis=1)
+    var = m * float(np.sum((y - y.mean()) ** 2)) / (b - 1)
+    return float(np.sqrt(var / (b * m)))
+
+
 def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
                  min_fraction: float = 0.2) -> dict | None:
     """Steady means and spreads of ``signals`` over the window found on ``signals[primary]``.
 
-    Returns ``{"t_start", "t_end", name: mean, name + "_spread": std, ...}`` or None.
+    Returns ``{"t_start", "t_end", "window_drift_tol", "se_rule", name: mean,
+    name + "_spread": std, name + "_se": batch-means standard error of the mean, ...}`` or
+    None.
     """
     t = np.asarray(t, dtype=float)
     win = steady_window(t, signals[primary], tol=tol, min_fraction=min_fraction)
     if win is None:
         return None
     sel = t >= win[0]
-    out = {"t_start": win[0], "t_end": win[1], "window_drift_tol": tol}
+    out = {"t_start": win[0], "t_end": win[1], "window_drift_tol": tol,
+           "se_rule": "batch means, floor(sqrt(n)) batches (Flegal & Jones 2010)"}
     for name, f in signals.items():
         f = np.asarray(f, dtype=float)[sel]
         out[name] = float(np.mean(f))
         out[f"{name}_spread"] = float(np.std(f))
+        out[f"{name}_se"] = batch_means_se(f)
     return out
 
 
+#: load columns whose steady values are reported (those present in the history): the headline
+#: reading Fc, Ft, M and the two readings (:data:`cutting.results.LOAD_READINGS`)
+LOAD_COLUMNS = ("Fc", "Ft", "M", "Fc_contact", "Ft_contact", "M_contact",
+                "Fc_clamp", "Ft_clamp", "M_clamp")
+
+
 def steady_forces(history: dict) -> dict | None:
-    """Steady Fc, Ft, M of a run's history (:func:`cutting.results.read_history`) by
-    :func:`steady_state` on Fc; None when the history has fewer than :data:`MIN_ROWS` rows."""
+    """Steady loads of a run's history (:func:`cutting.results.read_history`) by
+    :func:`steady_state` on Fc (one window for every column of :data:`LOAD_COLUMNS` present
+    with finite values); None when the history has fewer than :data:`MIN_ROWS` rows."""
     t = np.asarray(history.get("time", ()), dtype=float)
     if len(t) < MIN_ROWS:
         return None
-    return steady_state(t, {k: history[k] for k in ("Fc", "Ft", "M")})
+    cols = [k for k in LOAD_COLUMNS
+            if k in history and (k in ("Fc", "Ft", "M") or np.all(np.isfinite(history[k])))]
+    return steady_state(t, {k: history[k] for k in cols})

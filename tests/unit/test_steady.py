@@ -28,3 +28,37 @@ def test_ramp_has_no_steady_window():
     t = np.linspace(0, 1, 500)
     assert steady_window(t, 1 + t) is None
     assert steady_window(t[:5], t[:5]) is None
+
+
+def test_batch_means_se_of_ar1_matches_closed_form():
+    """AR(1) ``x_k = ρ x_{k−1} + e_k``, e ~ N(0, 1), ρ = 0.6, n = 2·10⁵, seed 11: the
+    marginal variance is σ² = 1/(1 − ρ²) and the standard error of the mean tends to
+    ``σ/√n · √((1 + ρ)/(1 − ρ))`` (= 2σ/√n here). The batch-means estimate (b = ⌊√n⌋ = 447
+    batches) has a relative standard deviation of about 1/√(2(b − 1)) ≈ 3.3 % and a batch-size
+    bias of about −2ρ/((1 − ρ²) m) ≈ −0.4 % (m = 447): it must agree within 12 % (≈ 3.5 sd).
+    White noise (ρ = 0, same n): se = σ/√n within 12 %, and far below the AR(1) value."""
+    from cutting.steady import batch_means_se
+
+    rng = np.random.default_rng(11)
+    n, rho = 200_000, 0.6
+    e = rng.normal(0.0, 1.0, n)
+    x = np.empty(n)
+    x[0] = e[0] / np.sqrt(1 - rho**2)
+    for k in range(1, n):
+        x[k] = rho * x[k - 1] + e[k]
+    sigma = 1.0 / np.sqrt(1 - rho**2)
+    exact = sigma / np.sqrt(n) * np.sqrt((1 + rho) / (1 - rho))
+    assert batch_means_se(x) == pytest.approx(exact, rel=0.12)
+    assert batch_means_se(e) == pytest.approx(1.0 / np.sqrt(n), rel=0.12)
+    assert batch_means_se(e) < 0.7 * exact * np.sqrt(1 - rho**2)  # σ_e/√n vs 2σ_x/√n
+    assert batch_means_se([1.0, 2.0, 3.0]) is None
+
+
+def test_steady_state_reports_se_beside_the_spread():
+    rng = np.random.default_rng(3)
+    t = np.linspace(0, 10, 2000)
+    f = 100 + rng.normal(0, 2.0, t.size)  # white noise on a constant: se ≈ spread/√n
+    out = steady_state(t, {"Fc": f})
+    n = int(np.sum(t >= out["t_start"]))
+    assert out["Fc_se"] == pytest.approx(out["Fc_spread"] / np.sqrt(n), rel=0.3)
+    assert "Flegal" in out["se_rule"]
