@@ -48,3 +48,18 @@ def test_effect_cost_cases_switch_one_effect_off(tmp_path):
     assert "failure" not in noplast.scene.effects_for("sph")
     head = run_study(st, "quick", root=tmp_path / "c", reports=tmp_path / "r", run_fn=FAKE)
     assert head["sph"]["ms_per_step_all_on"] > 0
+
+
+def test_theory_report_has_the_hardening_table(tmp_path):
+    """The theory study's two tables: τ_s = σ_y/√3 and the flow stress at the shear-plane strain
+    (baseline Al 6061-T6, +30° rake: σ_f ≈ 398 MPa, between σ_y = 292 MPa and 420 MPa)."""
+    import csv
+
+    from studies.theory_study import TheoryStudy
+
+    reports = tmp_path / "reports"
+    run_study(TheoryStudy([Fig7()]), "quick", root=tmp_path / "cache", reports=reports,
+              run_fn=FAKE)
+    with open(reports / "theory" / "theory_hardening.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and all(292 < float(r["Merchant σ_f MPa"]) < 420 for r in rows)

@@ -32,3 +32,31 @@ def test_lee_shaffer_and_no_solution():
     ls = theory.lee_shaffer(math.radians(30), 0.5, 1.0, 1.0)
     assert math.degrees(ls["phi"]) == pytest.approx(45 - math.degrees(math.atan(0.5)) + 30)
     assert theory.lee_shaffer(math.radians(-45), 0.5, 1.0, 1.0) is None
+
+
+def test_shear_plane_strain_and_flow_stress_with_hardening():
+    """γ = cot φ + tan(φ − α): at α = 0, φ = 45° it is 1 + 1 = 2 exactly. A non-hardening
+    material (A = 0) gives τ_s = σ_y/√3 and Merchant's forces unchanged. Al 6061-T6 at the
+    baseline (α = 30°, μ = 0.5, φ = 46.72°): γ = 0.9417 + 0.3004 = 1.242, ε̄ = γ/√3 = 0.717,
+    σ_f = σ_y + A (ε̄ − ε_L)^n = 292.3 + 114.5·0.702^0.215 ≈ 398 MPa, between σ_y = 292 MPa and
+    ~420 MPa; the forces scale by σ_f/σ_y, the chip ratio does not change."""
+    from cutting import scene as sc
+
+    assert theory.shear_strain(math.radians(45), 0.0) == pytest.approx(2.0, rel=1e-14)
+    s = sc.load("baseline")
+    flat = s.material.replace(hardening_coefficient=0.0)
+    a, t0 = s.tool.rake, s.t0
+    sp = theory.shear_plane_stress(flat, math.radians(40), a)
+    assert sp["tau_s"] == pytest.approx(flat.yield_stress / math.sqrt(3), rel=1e-14)
+    assert sp["eqps"] == pytest.approx(sp["gamma"] / math.sqrt(3), rel=1e-14)
+    mh, m = theory.merchant_hardening(a, 0.5, t0, flat), theory.merchant(a, 0.5, t0,
+                                                                           flat.shear_yield)
+    assert mh["Fc"] == pytest.approx(m["Fc"], rel=1e-14) and mh["r"] == m["r"]
+    th = theory.for_scene(s)
+    h = th["merchant_hardening"]
+    assert h["gamma"] == pytest.approx(1.242, abs=1e-3)
+    assert 292e6 < h["flow_stress"] < 420e6
+    assert h["flow_stress"] == pytest.approx(398e6, rel=0.005)
+    assert h["Fc"] / th["merchant"]["Fc"] == pytest.approx(h["flow_stress"] / 292.3e6, rel=1e-3)
+    assert h["r"] == th["merchant"]["r"]
+    assert th["lee_shaffer_hardening"]["tau_s"] > th["tau_s"]
