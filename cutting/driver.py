@@ -6,11 +6,13 @@ engine (``make_engine(scene)``, an :class:`Engine`) and steps it until
 everything that is not physics:
 
 - **history** — ``scene.outputs.history_samples`` rows after a row at t = 0, row k due at the
-  first step with ``t ≥ k · duration / n_rows``. A row holds the loads (Fc, Ft, M) averaged over
-  its interval, the energies at its end and the engine's extra columns; the t = 0 row holds the
-  loads at t = 0.
+  first step with ``t ≥ k · duration / n_rows``. A row holds the loads averaged over its
+  interval — both readings of :meth:`Engine.loads`: the clamp reading (Fc, Ft, M, the
+  headline) and the contact reading (Fc_contact, Ft_contact, M_contact) — the energies at its
+  end and the engine's extra columns; the t = 0 row holds the loads at t = 0.
 - **load averaging** (one rule for every engine) — the time-weighted mean of the loads over the
-  row's interval, ``F̄ = Σ F(t_i) (t_i − t_{i−1}) / Σ (t_i − t_{i−1})``: the loads are sampled
+  row's interval, ``F̄ = Σ F(t_i) (t_i − t_{i−1}) / Σ (t_i − t_{i−1})``, the same for the six
+  components of both readings (:func:`load_vector`): the loads are sampled
   every ``k`` steps and at the step that closes a row, each sample weighted by the time since the
   previous one. ``k = max(1, ⌊steps per row / SAMPLES_PER_ROW⌋)``, the steps per row estimated
   once from the engine's first step (``duration / n_rows / dt``), so reading the loads costs at
@@ -51,7 +53,7 @@ import numpy as np
 
 from .errors import SceneError
 from .progress import Progress
-from .results import RunFolder, peak_rss_mb, read_history, versions
+from .results import LOAD_NAMES, RunFolder, peak_rss_mb, read_history, versions
 from .steady import steady_forces
 
 CHECKPOINT = "checkpoint.npz"
@@ -88,8 +90,11 @@ class Engine(Protocol):
         cannot go on, its diagnostics kept by the engine for :meth:`summary_fields`. Raises
         ``FloatingPointError`` when the state is not finite."""
 
-    def loads(self) -> tuple[float, float, float]:
-        """(Fc, Ft, M) on the tool now, per unit width, by :func:`cutting.results.tool_loads`."""
+    def loads(self) -> dict:
+        """Both readings of the loads on the tool now, per unit width, each (Fc, Ft, M) by
+        :func:`cutting.results.tool_loads`: ``{"clamp": minus the clamp reactions (rigid tool:
+        the contact reading), "contact": the contact forces of the workpiece on the tool}``
+        (:data:`cutting.results.LOAD_READINGS`). A plain (Fc, Ft, M) is taken as both."""
 
     def energies(self) -> dict[str, float]:
         """The energy terms of :data:`cutting.results.HISTORY_COLUMNS` now [J/m] and
@@ -125,9 +130,10 @@ class DriverState:
 
     ``scene_hash`` the scene the run belongs to; ``row`` history rows written after the t = 0
     row; ``frame`` frames written; ``every`` the load sampling interval k [steps];
-    ``t_sample`` [s] time of the last load sample; ``load_sum`` (3,) Σ F Δt over the open
-    history interval [N/m·s, N·s]; ``load_span`` [s] Σ Δt over it; ``wall`` [s] wall time of
-    the run up to the checkpoint (all segments).
+    ``t_sample`` [s] time of the last load sample; ``load_sum`` (6,) Σ F Δt over the open
+    history interval of the clamp then the contact reading (:func:`load_vector`) [N/m·s,
+    N·s]; ``load_span`` [s] Σ Δt over it; ``wall`` [s] wall time of the run up to the
+    checkpoint (all segments).
     """
 
     scene_hash: str
@@ -135,13 +141,13 @@ class DriverState:
     t_sample: float = 0.0
     row: int = 0
     frame: int = 0
-    load_sum: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    load_sum: np.ndarray = field(default_factory=lambda: np.zeros(6))
     load_span: float = 0.0
     wall: float = 0.0
 
     def sample(self, t: float, loads) -> None:
         """Book the loads at time ``t``, weighted by the time since the previous sample."""
-        f = np.asarray(loads, dtype=float)
+        f = load_vector(loads)
         if not np.all(np.isfinite(f)):
             raise FloatingPointError(f"non-finite tool loads at t = {t:.6g} s")
         self.load_sum += f * (t - self.t_sample)
@@ -151,7 +157,7 @@ class DriverState:
     def take_mean(self) -> np.ndarray:
         """The time-weighted mean over the open interval, which is then closed."""
         mean = self.load_sum / self.load_span if self.load_span > 0 else self.load_sum.copy()
-        self.load_sum = np.zeros(3)
+        self.load_sum = np.zeros(6)
         self.load_span = 0.0
         return mean
 
@@ -161,8 +167,20 @@ class DriverState:
     @classmethod
     def from_arrays(cls, d) -> DriverState:
         kw = {k: d[f"driver.{k}"] for k in cls.__dataclass_fields__}
-        return cls(scene_hash=str(kw.pop("scene_hash")), load_sum=np.array(kw.pop("load_sum"),
-                   dtype=float), **{k: v.item() for k, v in kw.items()})
+        load_sum = np.array(kw.pop("load_sum"), dtype=float).ravel()
+        if load_sum.size == 3:  # a checkpoint of one reading: taken as both
+            load_sum = np.tile(load_sum, 2)
+        return cls(scene_hash=str(kw.pop("scene_hash")), load_sum=load_sum,
+                   **{k: v.item() for k, v in kw.items()})
+
+
+def load_vector(loads) -> np.ndarray:
+    """(6,) clamp (Fc, Ft, M) then contact (Fc, Ft, M) of :meth:`Engine.loads` (a dict of the
+    two readings, or one (Fc, Ft, M) taken as both)."""
+    if isinstance(loads, dict):
+        return np.concatenate([np.asarray(loads["clamp"], dtype=float),
+                               np.asarray(loads["contact"], dtype=float)])
+    return np.tile(np.asarray(loads, dtype=float), 2)
 
 
 def sampling_interval(row_time: float, dt: float) -> int:
@@ -196,9 +214,10 @@ def write_checkpoint(path: Path, engine: Engine, st: DriverState) -> None:
     os.replace(tmp, path)
 
 
-def _row(folder: RunFolder, engine: Engine, loads) -> dict:
+def _row(folder: RunFolder, engine: Engine, loads: np.ndarray) -> dict:
+    """One history row; ``loads`` the (6,) vector of both readings (:func:`load_vector`)."""
     extras = engine.history_extras()
-    folder.history_row({"time": engine.t, "Fc": loads[0], "Ft": loads[1], "M": loads[2],
+    folder.history_row({"time": engine.t, **dict(zip(LOAD_NAMES, loads, strict=True)),
                         **engine.energies(), **extras})
     return extras
 
@@ -232,7 +251,7 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     status, error, note = "complete", None, ""
     try:
         if saved is None:
-            note = _note(_row(folder, engine, engine.loads()))
+            note = _note(_row(folder, engine, load_vector(engine.loads())))
             engine.write_frame(folder)
             st.frame = 1
         while engine.t < duration * _END:

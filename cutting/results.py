@@ -16,6 +16,15 @@ Conventions (DESIGN.md, "Force convention"), per unit width of the plane-strain 
 on the tool normal to the machined surface, positive pushing the tool away from the workpiece;
 ``M`` [N·m/m = N] moment on the tool about the tool tip, positive counter-clockwise. Energies are
 per unit width [J/m].
+
+Two readings of the tool loads (:data:`LOAD_READINGS`), both through :func:`tool_loads`:
+the **clamp** reading — minus the reactions at the tool's clamped edges, where the boundary
+conditions act (DESIGN.md) — is the headline ``Fc, Ft, M``; the **contact** reading — the sum
+of the contact forces the workpiece puts on the tool, moment about the tool tip —
+is ``Fc_contact, Ft_contact, M_contact``. An elastic tool's two readings differ by the rate of
+change of the tool body's momentum (and its angular momentum, for M): their time means agree
+as the run gets long. A rigid tool has no body between contact and clamp: the clamp reading is
+the contact reading, exactly (``summary.json``'s ``load_readings`` says which case a run is).
 """
 
 from __future__ import annotations
@@ -41,6 +50,9 @@ HISTORY_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("Fc", "N/m", "cutting force on the tool per unit width, positive resisting the motion"),
     ("Ft", "N/m", "thrust force on the tool per unit width, positive pushing the tool away"),
     ("M", "N", "moment on the tool about its tip per unit width, positive counter-clockwise"),
+    ("Fc_contact", "N/m", "Fc of the contact forces of the workpiece on the tool"),
+    ("Ft_contact", "N/m", "Ft of the contact forces of the workpiece on the tool"),
+    ("M_contact", "N", "M of the contact forces on the tool, about its tip"),
     ("external_work", "J/m", "work done by the driven boundaries"),
     ("kinetic", "J/m", "kinetic energy"),
     ("elastic", "J/m", "stored elastic strain energy"),
@@ -50,6 +62,14 @@ HISTORY_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("other", "J/m", "other numerical terms (contact penalty, hourglass, mass lost)"),
     ("balance_error", "1", "(W_ext − ΣE) / max(|W_ext|, ε): fraction of external work"),
 )
+
+#: the readings of :meth:`cutting.driver.Engine.loads`: name → meaning
+LOAD_READINGS = {
+    "clamp": "minus the reactions at the tool's clamped edges (rigid tool: the contact reading)",
+    "contact": "the contact forces of the workpiece on the tool",
+}
+#: history columns of the clamp (headline) then the contact reading
+LOAD_NAMES = ("Fc", "Ft", "M", "Fc_contact", "Ft_contact", "M_contact")
 
 ENERGY_TERMS = ("kinetic", "elastic", "plastic", "friction", "viscous", "other")
 
@@ -68,9 +88,13 @@ SUMMARY_FIELDS: dict[str, tuple[str, str]] = {
     "peak_rss_mb": ("MiB", "peak resident memory of the process"),
     "n_particles": ("", "SPH: particles (workpiece + tool)"),
     "n_cells": ("", "FE: cells (workpiece + tool)"),
-    "steady": ("N/m, N", "steady-state Fc, Ft [N/m], M [N] and their spread (std over the "
-                          "steady window), from the drift test of cutting.steady; null when "
-                          "no steady window was found"),
+    "steady": ("N/m, N", "steady-state Fc, Ft [N/m], M [N] (clamp reading) and Fc_contact, "
+                          "Ft_contact, M_contact (contact reading), each with its spread "
+                          "(name_spread: std over the steady window) and batch-means "
+                          "standard error of the window mean (name_se), from the drift test "
+                          "of cutting.steady; null when no steady window was found"),
+    "load_readings": ("", "what the two readings of the tool loads are for this run "
+                          "(clamp: the headline Fc, Ft, M; contact: the _contact columns)"),
     "energy": ("J/m", "final value of each energy term and 'balance_error' (fraction of "
                       "external work)"),
     "mass_lost_fraction": ("1", "mass removed from the calculation / initial mass (SPH: 0)"),
@@ -96,6 +120,14 @@ def tool_loads(points, forces) -> tuple[float, float, float]:
     f = np.asarray(forces, dtype=float).reshape(-1, 2)
     return (float(f[:, 0].sum()), float(f[:, 1].sum()),
             float(np.sum(p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0])))
+
+
+def load_readings(elastic_tool: bool) -> dict[str, str]:
+    """summary.json's ``load_readings``: what the clamp (headline) and contact readings are."""
+    clamp = ("minus the reactions at the elastic tool's clamped edges (differs from the contact "
+             "reading by the tool body's rate of change of momentum)" if elastic_tool else
+             "the contact reading: a rigid tool has no body between contact and clamp")
+    return {"clamp": clamp, "contact": LOAD_READINGS["contact"]}
 
 
 def peak_rss_mb() -> float:

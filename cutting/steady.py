@@ -117,19 +117,17 @@ def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
     return out
 
 
-#: load columns whose steady values are reported (those present in the history): the headline
-#: reading Fc, Ft, M and the two readings (:data:`cutting.results.LOAD_READINGS`)
-LOAD_COLUMNS = ("Fc", "Ft", "M", "Fc_contact", "Ft_contact", "M_contact",
-                "Fc_clamp", "Ft_clamp", "M_clamp")
+#: load columns whose steady values are reported (those present in the history): the clamp
+#: (headline) and the contact reading (:data:`cutting.results.LOAD_NAMES`)
+LOAD_COLUMNS = ("Fc", "Ft", "M", "Fc_contact", "Ft_contact", "M_contact")
 
 
 def steady_forces(history: dict) -> dict | None:
     """Steady loads of a run's history (:func:`cutting.results.read_history`) by
-    :func:`steady_state` on Fc (one window for every column of :data:`LOAD_COLUMNS` present
-    with finite values); None when the history has fewer than :data:`MIN_ROWS` rows."""
+    :func:`steady_state` on Fc (one window for every column of :data:`LOAD_COLUMNS` present);
+    None when the history has fewer than :data:`MIN_ROWS` rows."""
     t = np.asarray(history.get("time", ()), dtype=float)
     if len(t) < MIN_ROWS:
         return None
-    cols = [k for k in LOAD_COLUMNS
-            if k in history and (k in ("Fc", "Ft", "M") or np.all(np.isfinite(history[k])))]
+    cols = [k for k in LOAD_COLUMNS if k in history]
     return steady_state(t, {k: history[k] for k in cols})

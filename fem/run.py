@@ -9,7 +9,8 @@ The set-up follows the report's Fig. 1: the workpiece moves in +x at the cutting
 on its bottom and upstream (left) edges; the tool is fixed, clamped on its back edges (elastic
 tool) or a rigid body given by its signed-distance function. Forces on the tool go through
 :func:`cutting.results.tool_loads`: minus the clamp reactions (elastic tool) or the contact
-forces on the tool (rigid). Each history row holds the loads averaged over its interval (the
+forces on the tool (rigid) — the headline clamp reading — and the contact forces on the tool
+(the contact reading, :data:`cutting.results.LOAD_READINGS`). Each history row holds the loads averaged over its interval (the
 driver's time-weighted mean) and the energies at its end.
 
 Contact: node-to-segment penalty with Coulomb friction (the law of :mod:`cutting.contact`). The
@@ -104,6 +105,7 @@ def build(scene):
         clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP))
         model.prescribe(clamp, (0, 1), (0.0, 0.0))
         info["clamp"] = clamp
+        info["tool_nodes"] = model.nodes_of_cells(np.flatnonzero(body == fmesh.TOOL))
         loop = _tool_loop(model, np.flatnonzero(body == fmesh.TOOL))
         masters = np.setdiff1d(loop, clamp)
         model.set_contact(Contact("deformable", work_cells, loop=loop,
@@ -115,11 +117,21 @@ def build(scene):
     return model, info
 
 
-def tool_forces(model, info):
-    """(points, forces on the tool) for :func:`cutting.results.tool_loads`."""
+def tool_forces(model, info, reading: str = "clamp"):
+    """(points, forces on the tool) for :func:`cutting.results.tool_loads`, of one reading
+    (:data:`cutting.results.LOAD_READINGS`): ``"clamp"`` — the elastic tool's clamped nodes
+    with minus their reactions (rigid tool: the contact reading); ``"contact"`` — the rigid
+    tool's contact forces, or the contact forces on the elastic tool's nodes (``f_c`` of the
+    tool's nodes: both contact passes put the force on the tool there, a segment's share by
+    its projection parameter, so the moment is that of the contact points)."""
+    if reading not in ("clamp", "contact"):
+        raise ValueError(f"reading {reading!r}: 'clamp' or 'contact'")
     if "clamp" in info:
-        c = info["clamp"]
-        return model.x[c, :2], -model.reaction[c]
+        if reading == "clamp":
+            c = info["clamp"]
+            return model.x[c, :2], -model.reaction[c]
+        t = info["tool_nodes"]
+        return model.x[t, :2], model.f_c[t]
     return model.loads_pts, model.loads_f
 
 
@@ -157,8 +169,10 @@ class FEEngine:
             raise FloatingPointError(f"non-finite state at step {m.step_count}")
         return None
 
-    def loads(self):
-        return results.tool_loads(*tool_forces(self.model, self.info))
+    def loads(self) -> dict:
+        """Both readings (:data:`cutting.results.LOAD_READINGS`); rigid tool: clamp = contact."""
+        return {r: results.tool_loads(*tool_forces(self.model, self.info, r))
+                for r in ("clamp", "contact")}
 
     def energies(self) -> dict:
         return self.model.energies()
@@ -200,6 +214,7 @@ class FEEngine:
             "n_cells_tool": int((self.info["body"] == fmesh.TOOL).sum()),
             "mass_lost_fraction": self.mass_lost_fraction(),
             "dead_cells": m.dead_cells(), "orphan_nodes": m.orphan_nodes(),
+            "load_readings": results.load_readings("clamp" in self.info),
             "element": "Q1 mean-dilatation (B-bar), 2x2 Gauss, lumped mass",
             "kernels": m.kernels,
             "versions": {"dolfinx": dolfinx.__version__},

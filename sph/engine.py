@@ -237,11 +237,14 @@ class Simulation:
         p = self.minert[:, None] * self.v
         return p.sum(0), float(np.sum(self.x[:, 0] * p[:, 1] - self.x[:, 1] * p[:, 0]))
 
-    def tool_forces(self) -> tuple[np.ndarray, np.ndarray]:
-        """(points, forces on the tool) for :func:`cutting.results.tool_loads`: the elastic
-        tool's clamped particles with minus their clamp reactions, or the rigid tool's contact
-        points with minus the contact forces on the workpiece."""
-        if self.tool >= 0:
+    def tool_forces(self, reading: str = "clamp") -> tuple[np.ndarray, np.ndarray]:
+        """(points, forces on the tool) for :func:`cutting.results.tool_loads`, of one reading
+        (:data:`cutting.results.LOAD_READINGS`): ``"clamp"`` — the elastic tool's clamped
+        particles with minus their clamp reactions (rigid tool: the contact reading);
+        ``"contact"`` — the contact points with minus the contact forces on the workpiece."""
+        if reading not in ("clamp", "contact"):
+            raise ValueError(f"reading {reading!r}: 'clamp' or 'contact'")
+        if self.tool >= 0 and reading == "clamp":
             m = self.load_mask
             return self.x[m], -self.reaction[m]
         if self.tool_geometry is None:

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from cutting.driver import drive
-from cutting.results import tool_loads
+from cutting.results import load_readings, tool_loads
 
 from .builder import build, chip_measures
 
@@ -48,8 +48,9 @@ class SPHEngine:
     def step(self) -> None:
         self.sim.step()  # raises FloatingPointError on a non-finite position
 
-    def loads(self):
-        return tool_loads(*self.sim.tool_forces())
+    def loads(self) -> dict:
+        """Both readings (:data:`cutting.results.LOAD_READINGS`); rigid tool: clamp = contact."""
+        return {r: tool_loads(*self.sim.tool_forces(r)) for r in ("clamp", "contact")}
 
     def energies(self) -> dict:
         return self.sim.energies()
@@ -102,6 +103,7 @@ class SPHEngine:
             "mass_lost_fraction": 0.0,
             "max_speed_over_V": sim.max_speed() / self.V if finite else None,
             "n_failed": self.n_failed(),
+            "load_readings": load_readings(self.sim.tool >= 0),
             "kernels": sim.kernels,
             "threads": numba.get_num_threads(),
             "particle_steps_per_s": rate if math.isfinite(rate) else None,

@@ -119,3 +119,27 @@ def test_sampling_interval_and_steady_threshold():
     t = np.linspace(0, 1, steady.MIN_ROWS - 1)
     flat = {"time": t, "Fc": np.ones_like(t), "Ft": np.ones_like(t), "M": np.zeros_like(t)}
     assert steady.steady_forces(flat) is None
+
+
+class TwoReadings(LinearLoads):
+    """Loads of two readings: clamp (t, 2, 0), contact (2t, 1, −t)."""
+
+    def loads(self):
+        return {"clamp": (self.t, 2.0, 0.0), "contact": (2 * self.t, 1.0, -self.t)}
+
+
+def test_both_readings_are_averaged_by_the_one_rule(tmp_path):
+    """The contact reading's columns are the time-weighted means of the same samples: with
+    contact = (2 Fc, 1, −Fc) every row holds exactly Fc_contact = 2 Fc, M_contact = −Fc; the
+    steady entry has both readings with their spread and standard error. A plain (Fc, Ft, M)
+    engine (LinearLoads) writes it as both readings."""
+    summ = driver.drive(_scene(), tmp_path / "two", TwoReadings, progress=False)
+    h = results.read_history(tmp_path / "two" / "history.csv")
+    np.testing.assert_allclose(h["Fc_contact"], 2 * h["Fc"], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(h["M_contact"], -h["Fc"], rtol=1e-14, atol=0)
+    np.testing.assert_array_equal(h["Ft_contact"], 1.0)
+    st = summ["steady"]
+    assert st is None or {"Fc_contact", "Fc_contact_spread", "Fc_contact_se"} <= set(st)
+    driver.drive(_scene(), tmp_path / "one", LinearLoads, progress=False)
+    h1 = results.read_history(tmp_path / "one" / "history.csv")
+    np.testing.assert_array_equal(h1["Fc_contact"], h1["Fc"])
