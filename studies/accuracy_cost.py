@@ -47,7 +47,7 @@ class AccuracyCost(Study):
         fig, axes = plots.figure(2, 1, width=4.6)
         rows, table, headline = [], [], {}
         for m in self.methods:
-            ns, vals, res = convergence_table(done, m, "Fc")
+            ns, vals, res, _ = convergence_table(done, m, "Fc")
             if res is None or not math.isfinite(res["f_ext"]):
                 continue
             runs = sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()

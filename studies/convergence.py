@@ -13,6 +13,11 @@ Three solutions f1 (fine), f2 (medium), f3 (coarse) on cell sizes h1 < h2 < h3,
     GCI_medium = Fs |(f2 − f3)/f2| / (r32^p − 1) · ... (Celik eq. 6 with the medium pair)
 
 with safety factor Fs = 1.25 for three grids. Oscillatory convergence (s < 0) is flagged.
+
+Steady values carry a statistical error (the batch-means standard error ``se`` of
+:mod:`cutting.steady`): :func:`within_noise` says when the difference between two levels is
+within ``k`` (= 2) combined standard errors ``k √(se_a² + se_b²)`` — then the observed order
+and the GCI of those levels measure noise rather than discretisation error.
 """
 
 from __future__ import annotations
@@ -75,3 +80,15 @@ def asymptotic_ratio(res: dict) -> float:
     h1, h2, _ = res["h"]
     f1, f2, _ = res["f"]
     return res["gci_medium"] * abs(f2) / ((h2 / h1) ** res["p"] * res["gci_fine"] * abs(f1))
+
+
+def within_noise(fa: float, se_a, fb: float, se_b, *, k: float = 2.0) -> bool | None:
+    """Whether ``|fa − fb| ≤ k √(se_a² + se_b²)`` (None when a standard error is unknown)."""
+    if se_a is None or se_b is None or not (math.isfinite(se_a) and math.isfinite(se_b)):
+        return None
+    return abs(fa - fb) <= k * math.hypot(se_a, se_b)
+
+
+def noise_pairs(f, se, *, k: float = 2.0) -> list[bool | None]:
+    """:func:`within_noise` of each pair of consecutive levels ``(f[i], f[i+1])``."""
+    return [within_noise(f[i], se[i], f[i + 1], se[i + 1], k=k) for i in range(len(f) - 1)]

@@ -40,7 +40,8 @@ def run_converging(scene, method, out, *, resume=False, progress=False):
     p = 1.5 if method == "sph" else 2.0
     fc = 100e3 + 80e3 * n**-p
     steady = {"Fc": fc, "Ft": 0.3 * fc, "M": 0.01 * fc * 1e-3, "Fc_spread": 1.0,
-              "Ft_spread": 1.0, "M_spread": 0.0}
+              "Ft_spread": 1.0, "M_spread": 0.0, "Fc_se": 200.0 * n**-1.5, "Ft_se": 0.0,
+              "M_se": None}
     eff = scene.effects_for(method)
     summary = dict(status="complete", method=method, scene=scene.name, scene_hash=scene.hash,
                    steps=100 * n, wall_time_s=1e-3 * n**3 * (1 + 0.1 * len(eff)),

@@ -35,3 +35,14 @@ def test_oscillatory_is_flagged_and_order_input_order_free():
     assert r["oscillatory"]
     assert r["h"] == [1.0, 2.0, 4.0]
     assert math.isnan(observed_order([1, 2, 4], [1.0, 1.0, 2.0]))
+
+
+def test_within_noise_rule():
+    """|fa − fb| ≤ 2 √(se_a² + se_b²): 3-4 gives |1| ≤ 2·5 → within; 0 and 100 with se 3, 4 →
+    |100| > 10 → not; an unknown standard error → None."""
+    from studies.convergence import noise_pairs, within_noise
+
+    assert within_noise(3.0, 3.0, 4.0, 4.0) is True
+    assert within_noise(0.0, 3.0, 100.0, 4.0) is False
+    assert within_noise(0.0, None, 1.0, 1.0) is None
+    assert noise_pairs([0.0, 100.0, 101.0], [3.0, 4.0, 1.0]) == [False, True]

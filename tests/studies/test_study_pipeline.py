@@ -31,6 +31,9 @@ def test_fig7_and_accuracy_cost_reports(tmp_path):
     assert "fig7_convergence.png" in readme and "Provenance" in readme
     assert (reports / "fig7" / "fig7_convergence.png").stat().st_size > 10_000
     assert (reports / "fig7" / "fig7_gci.csv").read_text().count("\n") == 7  # header + 6
+    # manufactured SE 200 N^-1.5 N/m vs level gaps 80e3 (N^-1.5 differences): never within 2 SE
+    assert "within 2 combined standard errors" in readme and "SE fine" in (
+        reports / "fig7" / "fig7_gci.csv").read_text()
     calls = n_calls(root)
     head2 = run_study(AccuracyCost(), "quick", root=root, reports=reports, run_fn=FAKE)
     assert n_calls(root) == calls  # same ladder: all cached
