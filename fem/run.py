@@ -37,7 +37,7 @@ import math
 import numpy as np
 from mpi4py import MPI
 
-from cutting import results
+from cutting import chip, results
 from cutting.contact import contact_stiffness
 from cutting.driver import drive
 from cutting.laws import material_row
@@ -148,6 +148,7 @@ class FEEngine:
     EXTRA_COLUMNS = ("dt", "dead_cells", "mass_lost_fraction")
 
     def __init__(self, scene):
+        self.scene = scene
         self.model, self.info = build(scene)
         self.x_initial = self.model.x[:, :2].copy()
         self.t_end = scene.process.duration
@@ -228,6 +229,27 @@ class FEEngine:
         }
         if m.distortion is not None:
             out["distortion"] = m.distortion.as_dict()
+        out.update(self.chip_measures())
+        return out
+
+    def chip_measures(self) -> dict:
+        """:func:`cutting.chip.chip_measures` of the live workpiece cells' centres (current
+        positions; failed: a cell with a failed quadrature point) and ``chip_deleted_share``
+        (:func:`cutting.chip.chip_deleted_share` of the initial centroids, travel V·t, tip x
+        of the tool's sharp corner). Centres of a sheared chip may stand more than 1.5
+        spacings apart: the FE continuity count is then an upper bound."""
+        m, sc = self.model, self.scene
+        work = self.info["body"] == fmesh.WORKPIECE
+        live = work & m.alive
+        centres = m.x[m.cells, :2].mean(axis=1)
+        failed = m.failed.any(axis=1) if len(m.failed) else np.zeros(m.nc, bool)
+        out = {}
+        if np.all(np.isfinite(centres[live])):
+            out = chip.chip_measures(centres[live], sc, failed[live])
+        x0 = self.x_initial[m.cells].mean(axis=1)
+        tip = float(sc.tool.corners()["sharp"][0])
+        out["chip_deleted_share"] = chip.chip_deleted_share(
+            x0[work], m.alive[work], sc.process.cutting_speed * m.time, sc.t0, tip)
         return out
 
 

@@ -81,5 +81,7 @@ def build(scene) -> Simulation:
 
 
 def chip_measures(sim, scene) -> dict:
-    """:func:`cutting.chip.chip_measures` of the simulation's workpiece particles (t_c, r, φ)."""
-    return chip.chip_measures(sim.x[sim.body == sim.work], scene)
+    """:func:`cutting.chip.chip_measures` of the simulation's workpiece particles (t_c, r, φ,
+    the chip's continuity and failed layers, from the particles' failed flags)."""
+    w = sim.body == sim.work
+    return chip.chip_measures(sim.x[w], scene, None if sim.failed is None else sim.failed[w])

@@ -59,3 +59,6 @@ def test_elastic_tool_readings_differ_by_the_tool_momentum(tmp_path):
     for k, q in enumerate(("Fc", "Ft")):
         assert mean[q + "_contact"] - mean[q] == pytest.approx(P[k] / T, abs=0.01 * scale)
     assert mean["M_contact"] == pytest.approx(mean["M"], rel=0.15)
+    # the chip measures of the FE summary (their rules are tested on synthetic lattices)
+    assert summ["chip_components"] >= 1 and 0 < summ["chip_largest_share"] <= 1
+    assert 0.0 <= summ["chip_deleted_share"] <= 1.0

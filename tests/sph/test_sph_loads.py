@@ -62,3 +62,4 @@ def test_elastic_tool_readings_differ_by_the_tool_momentum(tmp_path):
         assert mean[q + "_contact"] - mean[q] == pytest.approx(P[k] / T, abs=0.003 * scale)
     assert mean["M_contact"] == pytest.approx(mean["M"], rel=0.15)
     assert summ["steady"] is None or "Fc_contact_se" in summ["steady"]
+    assert summ["chip_components"] >= 1 and summ["failed_layers"] >= 0
