@@ -10,8 +10,8 @@ on its bottom and upstream (left) edges; the tool is fixed, clamped on its back 
 tool) or a rigid body given by its signed-distance function. Forces on the tool go through
 :func:`cutting.results.tool_loads`: minus the clamp reactions (elastic tool) or the contact
 forces on the tool (rigid) — the headline clamp reading — and the contact forces on the tool
-(the contact reading, :data:`cutting.results.LOAD_READINGS`). Each history row holds the loads averaged over its interval (the
-driver's time-weighted mean) and the energies at its end.
+(the contact reading, :data:`cutting.results.LOAD_READINGS`). Each history row holds the loads
+averaged over its interval (the driver's time-weighted mean) and the energies at its end.
 
 Contact: node-to-segment penalty with Coulomb friction (the law of :mod:`cutting.contact`). The
 penalty stiffness is :func:`cutting.contact.contact_stiffness`: ``k = ρc² = λ + 2G`` of the

@@ -54,7 +54,9 @@ class Fig2(Study):
             st = s.get("steady") or {}
             rows.append([c.label, s.get("status"), st.get("Fc", np.nan) / 1e3,
                          st.get("Ft", np.nan) / 1e3, 100 * s.get("mass_lost_fraction", 0.0),
-                         s.get("dead_cells", "—"), s.get("orphan_nodes", "—"), qmin,
+                         s.get("dead_cells", "—"), s.get("orphan_nodes", "—"),
+                         _pct(s.get("chip_deleted_share")), s.get("chip_components"),
+                         s.get("failed_layers"), qmin,
                          s.get("n_cells", s.get("n_particles")), s.get("wall_time_s")])
             head[c.label] = {"status": s.get("status"),
                              "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0)}
@@ -77,8 +79,13 @@ class Fig2(Study):
         plots.save(fig, rep.figure("fig2_forces.png", "Cutting and thrust force histories "
                                    "(thin: samples; bold: moving average over 0.5 t0 of travel)"))
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
-                           "dead cells", "orphan nodes", "worst triangle quality",
+                           "dead cells", "orphan nodes", "chip layer deleted %",
+                           "chip components", "failed layers", "worst triangle quality",
                            "cells / particles", "wall s"], rows,
                   caption="Element death vs SPH separation (quality: 4√3A/Σl², 1 = equilateral, "
                           "≤ 0 inverted; FE quads are drawn as two triangles)")
         return head
+
+
+def _pct(v):
+    return None if v is None else 100 * v

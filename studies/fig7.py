@@ -90,7 +90,7 @@ class Fig7(Study):
                 if res:
                     pairs = noise_pairs(vals[-3:], ses[-3:])
                     noisy += [f"{m} {q} N = {a} → {b}" for (a, b), w in
-                              zip(zip(ns[-3:], ns[-2:]), pairs, strict=True) if w]
+                              zip(zip(ns[-3:], ns[-2:], strict=False), pairs, strict=True) if w]
                 if res and math.isfinite(res["f_ext"]):
                     rows.append([m, q, unit, *[v * scale for v in vals[-3:]],
                                  *[_se(v, scale) for v in ses[-3:]], res["p"],
@@ -136,5 +136,6 @@ class Fig7(Study):
                     done.items(), key=lambda kv: (kv[0].method,
                                                   kv[0].scene.resolution.cells_across_t0))]
         rep.table("fig7_runs", ["method", "cells across t0", "Fc lbf/in", "Fc SE lbf/in",
-                                "Ft lbf/in", "Ft SE lbf/in", "status", "wall s"], lbf, caption="All runs, inch–pound units")
+                                "Ft lbf/in", "Ft SE lbf/in", "status", "wall s"], lbf,
+                  caption="All runs, inch–pound units")
         return headline

@@ -37,7 +37,9 @@ def measure(c: Case, root) -> dict:
     if vel is not None:
         stag = stagnation_area(pts, vel[wp], scene.process.cutting_speed, scene.fine_spacing,
                                radius=1.5 * scene.t0) * 1e6
-    return {**chip_measures(pts, scene), "stagnation_mm2": stag}
+    failed = fr.point_data.get("failed")
+    return {**chip_measures(pts, scene, None if failed is None else failed[wp] > 0.5),
+            "stagnation_mm2": stag}
 
 
 def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis", zoom=None,

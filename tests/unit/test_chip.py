@@ -70,7 +70,8 @@ def test_neighbour_pairs_match_brute_force():
     i, j = neighbour_pairs(p, 0.07)
     d2 = np.sum((p[:, None] - p[None]) ** 2, axis=-1)
     bi, bj = np.nonzero(np.triu(d2 <= 0.07**2, 1))
-    assert sorted(zip(i.tolist(), j.tolist())) == sorted(zip(bi.tolist(), bj.tolist()))
+    assert sorted(zip(i.tolist(), j.tolist(), strict=True)) == sorted(
+        zip(bi.tolist(), bj.tolist(), strict=True))
 
 
 def test_continuous_strip_is_one_component():
