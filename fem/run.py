@@ -9,8 +9,9 @@ The set-up follows the report's Fig. 1: the workpiece moves in +x at the cutting
 on its bottom and upstream (left) edges; the tool is fixed, clamped on its back edges (elastic
 tool) or a rigid body given by its signed-distance function. Forces on the tool go through
 :func:`cutting.results.tool_loads`: minus the clamp reactions (elastic tool) or the contact
-forces on the tool (rigid). Each history row holds the loads averaged over its interval (the
-driver's time-weighted mean) and the energies at its end.
+forces on the tool (rigid) — the headline clamp reading — and the contact forces on the tool
+(the contact reading, :data:`cutting.results.LOAD_READINGS`). Each history row holds the loads
+averaged over its interval (the driver's time-weighted mean) and the energies at its end.
 
 Contact: node-to-segment penalty with Coulomb friction (the law of :mod:`cutting.contact`). The
 penalty stiffness is :func:`cutting.contact.contact_stiffness`: ``k = ρc² = λ + 2G`` of the
@@ -38,7 +39,7 @@ import math
 import numpy as np
 from mpi4py import MPI
 
-from cutting import results
+from cutting import chip, results
 from cutting.contact import contact_stiffness
 from cutting.driver import drive
 from cutting.laws import material_row
@@ -111,6 +112,7 @@ def build(scene):
         clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP))
         model.prescribe(clamp, (0, 1), (0.0, 0.0))
         info["clamp"] = clamp
+        info["tool_nodes"] = model.nodes_of_cells(np.flatnonzero(body == fmesh.TOOL))
         loop = _tool_loop(model, np.flatnonzero(body == fmesh.TOOL))
         masters = np.setdiff1d(loop, clamp)
         model.set_contact(Contact("deformable", work_cells, loop=loop,
@@ -122,11 +124,21 @@ def build(scene):
     return model, info
 
 
-def tool_forces(model, info):
-    """(points, forces on the tool) for :func:`cutting.results.tool_loads`."""
+def tool_forces(model, info, reading: str = "clamp"):
+    """(points, forces on the tool) for :func:`cutting.results.tool_loads`, of one reading
+    (:data:`cutting.results.LOAD_READINGS`): ``"clamp"`` — the elastic tool's clamped nodes
+    with minus their reactions (rigid tool: the contact reading); ``"contact"`` — the rigid
+    tool's contact forces, or the contact forces on the elastic tool's nodes (``f_c`` of the
+    tool's nodes: both contact passes put the force on the tool there, a segment's share by
+    its projection parameter, so the moment is that of the contact points)."""
+    if reading not in ("clamp", "contact"):
+        raise ValueError(f"reading {reading!r}: 'clamp' or 'contact'")
     if "clamp" in info:
-        c = info["clamp"]
-        return model.x[c, :2], -model.reaction[c]
+        if reading == "clamp":
+            c = info["clamp"]
+            return model.x[c, :2], -model.reaction[c]
+        t = info["tool_nodes"]
+        return model.x[t, :2], model.f_c[t]
     return model.loads_pts, model.loads_f
 
 
@@ -143,6 +155,7 @@ class FEEngine:
     EXTRA_COLUMNS = ("dt", "dead_cells", "mass_lost_fraction")
 
     def __init__(self, scene):
+        self.scene = scene
         self.model, self.info = build(scene)
         self.x_initial = self.model.x[:, :2].copy()
         self.t_end = scene.process.duration
@@ -164,8 +177,10 @@ class FEEngine:
             raise FloatingPointError(f"non-finite state at step {m.step_count}")
         return None
 
-    def loads(self):
-        return results.tool_loads(*tool_forces(self.model, self.info))
+    def loads(self) -> dict:
+        """Both readings (:data:`cutting.results.LOAD_READINGS`); rigid tool: clamp = contact."""
+        return {r: results.tool_loads(*tool_forces(self.model, self.info, r))
+                for r in ("clamp", "contact")}
 
     def energies(self) -> dict:
         return self.model.energies()
@@ -207,6 +222,7 @@ class FEEngine:
             "n_cells_tool": int((self.info["body"] == fmesh.TOOL).sum()),
             "mass_lost_fraction": self.mass_lost_fraction(),
             "dead_cells": m.dead_cells(), "orphan_nodes": m.orphan_nodes(),
+            "load_readings": results.load_readings("clamp" in self.info),
             "element": "Q1 mean-dilatation (B-bar), 2x2 Gauss, lumped mass",
             "kernels": m.kernels,
             "versions": {"dolfinx": dolfinx.__version__},
@@ -220,6 +236,27 @@ class FEEngine:
         }
         if m.distortion is not None:
             out["distortion"] = m.distortion.as_dict()
+        out.update(self.chip_measures())
+        return out
+
+    def chip_measures(self) -> dict:
+        """:func:`cutting.chip.chip_measures` of the live workpiece cells' centres (current
+        positions; failed: a cell with a failed quadrature point) and ``chip_deleted_share``
+        (:func:`cutting.chip.chip_deleted_share` of the initial centroids, travel V·t, tip x
+        of the tool's sharp corner). Centres of a sheared chip may stand more than 1.5
+        spacings apart: the FE continuity count is then an upper bound."""
+        m, sc = self.model, self.scene
+        work = self.info["body"] == fmesh.WORKPIECE
+        live = work & m.alive
+        centres = m.x[m.cells, :2].mean(axis=1)
+        failed = m.failed.any(axis=1) if len(m.failed) else np.zeros(m.nc, bool)
+        out = {}
+        if np.all(np.isfinite(centres[live])):
+            out = chip.chip_measures(centres[live], sc, failed[live])
+        x0 = self.x_initial[m.cells].mean(axis=1)
+        tip = float(sc.tool.corners()["sharp"][0])
+        out["chip_deleted_share"] = chip.chip_deleted_share(
+            x0[work], m.alive[work], sc.process.cutting_speed * m.time, sc.t0, tip)
         return out
 
 

@@ -70,7 +70,8 @@ class Fig2(Study):
                          st.get("Ft", np.nan) / 1e3, 100 * s.get("mass_lost_fraction", 0.0),
                          _pct(s.get("chip_deleted_share")), s.get("chip_components", "—"),
                          _pct(s.get("chip_largest_share")), _pct(s.get("failed_in_chip_share")),
-                         s.get("dead_cells", "—"), s.get("orphan_nodes", "—"), qmin,
+                         s.get("failed_layers", "—"), s.get("dead_cells", "—"),
+                         s.get("orphan_nodes", "—"), qmin,
                          s.get("n_cells", s.get("n_particles")), s.get("wall_time_s")])
             head[c.label] = {"status": s.get("status"),
                              "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0),
@@ -96,7 +97,7 @@ class Fig2(Study):
                                    "(thin: samples; bold: moving average over 0.5 t0 of travel)"))
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
                            "chip deleted %", "chip pieces", "largest piece %",
-                           "failed in chip %", "dead cells", "orphan nodes",
+                           "failed in chip %", "failed layers", "dead cells", "orphan nodes",
                            "worst triangle quality", "cells / particles", "wall s"], rows,
                   caption="Element death (erosion) vs the SPH separation models. Chip deleted: "
                           "dead share of the chip-layer cells the tool has passed; chip pieces: "
