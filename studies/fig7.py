@@ -3,9 +3,12 @@
 SAND97-1961 Fig. 7: "Convergence of the SPH calculation is investigated by examination of the
 convergence of reaction forces and moments on the cutting tool" — +30° rake, t0 = 0.01 in.
 Here both methods run these conditions (SPH ``baseline``, FE ``fig2-death-low``: see
-:data:`SCENES`) on a ladder of resolutions (cells across t0);
-the finest three give Richardson's extrapolated value, the observed order and Roache's GCI
-(:mod:`studies.convergence`).
+:data:`SCENES`) on a ladder of resolutions (cells across t0); the report names the separation
+model of each (:mod:`cutting.separation`). The finest three give Richardson's extrapolated value,
+the observed order and Roache's GCI (:mod:`studies.convergence`) — for a method whose chip
+separation is *erosion* (FE element death everywhere) only when the ladder is in the asymptotic
+range (:func:`fit_verdict`): erosion deletes more of the chip as the mesh is refined, so its
+forces fall because chip is removed, not because the discretisation error shrinks.
 """
 
 from __future__ import annotations
@@ -54,6 +57,53 @@ def convergence_table(done: dict, method: str, quantity: str):
     return ns, vals, res, ses
 
 
+#: the largest change of the deleted chip share across the finest three runs for which an
+#: erosion ladder may still be fitted, and the band of Roache's asymptotic ratio accepted
+ERODED_SHARE_TOL = 0.02
+ASYMPTOTIC_BAND = (0.8, 1.25)
+
+
+def erosion(case) -> bool:
+    """Whether the case separates the chip by erosion (FE element death everywhere)."""
+    return (case.method == "fem" and "element_deletion" in case.scene.effects_for("fem")
+            and case.scene.separation_for("fem").model == "material")
+
+
+def pair_label(case) -> str:
+    """What a ladder compares: the method and its separation model, erosion named."""
+    if erosion(case):
+        return "FE element death everywhere (erosion)"
+    sep = case.scene.separation_for(case.method).describe()
+    return f"{'SPH' if case.method == 'sph' else 'FE'} separation {sep}"
+
+
+def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
+    """(fit it?, why) for the Richardson fit of ``method``'s ladder: always for a method that
+    does not erode; for erosion only if the deleted chip share of the finest three runs varies
+    by less than :data:`ERODED_SHARE_TOL`, the convergence is monotone and Roache's asymptotic
+    ratio lies in :data:`ASYMPTOTIC_BAND`."""
+    from studies.convergence import asymptotic_ratio
+
+    if res is None or not math.isfinite(res["f_ext"]):
+        return False, "no extrapolation (fewer than 3 steady runs, or p ≤ 0)"
+    runs = sorted((c.scene.resolution.cells_across_t0, c, s) for c, s in done.items()
+                  if c.method == method and s.get("status") == "complete" and s.get("steady"))
+    if not any(erosion(c) for _, c, _ in runs):
+        return True, "fitted"
+    shares = [s.get("chip_deleted_share") for _, _, s in runs[-3:]]
+    if any(v is None for v in shares):
+        return False, "erosion: deleted chip share not reported"
+    spread = max(shares) - min(shares)
+    if spread >= ERODED_SHARE_TOL:
+        return False, (f"erosion: deleted chip share {100 * min(shares):.0f}–"
+                       f"{100 * max(shares):.0f} % over the finest three (changes with the "
+                       "mesh: not asymptotic)")
+    ratio = asymptotic_ratio(res)
+    if res["oscillatory"] or not ASYMPTOTIC_BAND[0] <= ratio <= ASYMPTOTIC_BAND[1]:
+        return False, f"erosion: not in the asymptotic range (ratio {ratio:.2f})"
+    return True, "fitted (erosion in the asymptotic range)"
+
+
 def _se(v, scale):
     return None if v is None else v * scale
 
@@ -70,7 +120,8 @@ class Fig7(Study):
 
     def write(self, rep, done, root, level):
         fig, axes = plots.figure(3, 1, width=4.2)
-        rows, headline, noisy = [], {}, []
+        rows, headline, noisy, unfitted = [], {}, [], set()
+        pairs_run = {c.method: pair_label(c) for c in done}
         for k, (q, unit, scale) in enumerate(QUANTITIES):
             ax = axes[0, k]
             for m in self.methods:
@@ -82,7 +133,11 @@ class Fig7(Study):
                 if all(v is not None for v in ses):
                     ax.errorbar(ns, np.array(vals) * scale, yerr=2 * np.array(ses) * scale,
                                 color=st["color"], capsize=2, elinewidth=0.8, fmt="none")
-                if res and math.isfinite(res["f_ext"]):
+                fit, why = fit_verdict(done, m, res)
+                if not fit:
+                    unfitted.add(f"{m}: {why}")
+                    res = None if res is None or not math.isfinite(res["f_ext"]) else res
+                if fit:
                     ax.axhline(res["f_ext"] * scale, color=st["color"], ls="--", lw=0.8)
                     ax.errorbar([ns[-1]], [vals[-1] * scale],
                                 yerr=[abs(res["gci_fine"] * vals[-1] * scale)],
@@ -92,14 +147,14 @@ class Fig7(Study):
                     noisy += [f"{m} {q} N = {a} → {b}" for (a, b), w in
                               zip(zip(ns[-3:], ns[-2:], strict=False), pairs, strict=True) if w]
                 if res and math.isfinite(res["f_ext"]):
-                    rows.append([m, q, unit, *[v * scale for v in vals[-3:]],
+                    rows.append([m, q, unit, why, *[v * scale for v in vals[-3:]],
                                  *[_se(v, scale) for v in ses[-3:]], res["p"],
                                  res["f_ext"] * scale, 100 * res["gci_fine"],
                                  100 * res["gci_medium"], res["oscillatory"],
                                  " / ".join("?" if w is None else "yes" if w else "no"
                                             for w in pairs)])
                     headline[f"{m}_{q}"] = {"p": res["p"], "f_ext": res["f_ext"],
-                                            "gci_fine": res["gci_fine"]}
+                                            "gci_fine": res["gci_fine"], "fitted": fit}
             ax.set_xlabel("cells across t0")
             ax.set_ylabel(f"steady {q} [{unit}]")
             ax.set_xscale("log")
@@ -108,6 +163,13 @@ class Fig7(Study):
             ax.minorticks_off()
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
+        rep.text("Compared: " + "; ".join(f"{m.upper()} — {lbl}" for m, lbl in
+                                          sorted(pairs_run.items())) + ".")
+        rep.text()
+        if unfitted:
+            rep.text("Not fitted (points shown, no extrapolated line): "
+                     + "; ".join(sorted(unfitted)) + ".")
+            rep.text()
         rep.text("Steady values come from the force history by the drift test "
                  "(`cutting.steady`); dashed lines are Richardson's extrapolated values from the "
                  "three finest resolutions, the wide bar on the finest point its GCI, the thin "
@@ -120,12 +182,14 @@ class Fig7(Study):
         rep.text()
         plots.save(fig, rep.figure("fig7_convergence.png",
                                    "Steady Fc, Ft and M vs resolution, both methods"))
-        rep.table("fig7_gci", ["method", "quantity", "unit", "coarse", "medium", "fine",
+        rep.table("fig7_gci", ["method", "quantity", "unit", "fit", "coarse", "medium", "fine",
                                "SE coarse", "SE medium", "SE fine",
                                "observed order p", "extrapolated", "GCI fine %",
                                "GCI medium %", "oscillatory",
                                "within 2 SE (coarse→medium / medium→fine)"], rows,
-                  caption="Richardson extrapolation and GCI (Celik et al. 2008, Fs = 1.25)")
+                  caption="Richardson extrapolation and GCI (Celik et al. 2008, Fs = 1.25); "
+                          "'fit' says whether the extrapolation is used (erosion only in the "
+                          "asymptotic range)")
         def lb(s, key):
             v = (s.get("steady") or {}).get(key)
             return None if v is None else v / LBF_PER_IN
