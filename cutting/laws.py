@@ -35,8 +35,11 @@ Failed material (``failed_update``): only compressive pressure, the loss of cohe
 Material update (``material_update``): the whole sequence of one point and one increment, the
 same for both engines — Jaumann rotation, then the failed-point law for a failed point, else the
 radial return (plastic material) or Hooke (elastic), then the tearing increment; a point whose T
-reaches T_crit fails *in this increment*: its stress is replaced at once by the failed-point
-stress and the elastic energy that releases is returned (the engines book it under 'other').
+reaches T_crit fails *in this increment* (``fail_if_torn``): its stress is replaced at once by the
+failed-point stress and the elastic energy that releases is returned (the engines book it under
+'other'). FE integrates T from its point stress inside ``material_update``; SPH calls it with
+tearing off and integrates T from a kernel-averaged stress (:mod:`sph.tearing`), failing through
+the same ``fail_if_torn``.
 
 Material table (``material_row``): one row of floats per material, columns ``M_*`` below, read
 by both engines' kernels (one layout for SPH particles and FE quadrature points).
@@ -246,6 +249,26 @@ def elastic_energy_density(sxx, syy, szz, sxy, lam, G):
 
 
 @njit(cache=True)
+def fail_if_torn(sxx, syy, szz, sxy, T, mats, m):
+    """The point fails now if ``T ≥ T_crit`` of row ``m``: loss of cohesion, its stress becomes
+    :func:`failed_update` of itself with no further strain (only compressive pressure remains).
+
+    Returns ``(σxx, σyy, σzz, σxy, failed, Δe_release)``: the stress unchanged, False and 0 below
+    T_crit; else the failed stress, True and the released elastic energy density
+    ``e(σ) − e(σ_failed)`` [J/m³] (:func:`elastic_energy_density`). Both engines' failure goes
+    through it (FE in :func:`material_update`, SPH on its kernel-averaged T in
+    :mod:`sph.tearing`).
+    """
+    if T < mats[m, M_TCRIT]:
+        return sxx, syy, szz, sxy, False, 0.0
+    lam = mats[m, M_LAM]
+    G = mats[m, M_G]
+    e0 = elastic_energy_density(sxx, syy, szz, sxy, lam, G)
+    fxx, fyy, fzz, fxy = failed_update(sxx, syy, szz, sxy, 0.0, 0.0, 0.0, lam, G)
+    return fxx, fyy, fzz, fxy, True, e0 - elastic_energy_density(fxx, fyy, fzz, fxy, lam, G)
+
+
+@njit(cache=True)
 def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, mats, m,
                     plastic, tearing, failure):
     """One material point through one increment: the sequence both engines run.
@@ -260,9 +283,9 @@ def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, 
     2. failed point: :func:`failed_update` (compressive pressure only); else plastic:
        :func:`radial_return`; else :func:`elastic_update`;
     3. ``tearing``: T += :func:`tearing_increment` at the returned stress;
-    4. ``failure`` and T ≥ T_crit: the point fails now — the stress becomes
-       ``failed_update`` of it with no further strain, and the elastic energy density that
-       this releases, ``e(σ) − e(σ_failed)`` (:func:`elastic_energy_density`), is returned.
+    4. ``failure``: :func:`fail_if_torn` — at T ≥ T_crit the point fails now: the stress
+       becomes ``failed_update`` of it with no further strain, and the elastic energy density
+       that this releases, ``e(σ) − e(σ_failed)`` (:func:`elastic_energy_density`), is returned.
 
     Returns ``(σxx, σyy, σzz, σxy, ε̄p, Δε̄p, Δw_p, T, failed, Δe_release)`` with Δw_p the
     plastic work per volume of the increment [J/m³] and Δe_release the released energy [J/m³].
@@ -281,11 +304,8 @@ def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, 
             mats[m, M_N], mats[m, M_EL])
         if tearing:
             T += tearing_increment(sxx, syy, szz, sxy, deq, mats[m, M_MTEAR])
-            if failure and T >= mats[m, M_TCRIT]:
-                failed = True  # loss of cohesion: only compressive pressure remains
-                e0 = elastic_energy_density(sxx, syy, szz, sxy, lam, G)
-                sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, 0.0, 0.0, 0.0, lam, G)
-                rel = e0 - elastic_energy_density(sxx, syy, szz, sxy, lam, G)
+            if failure:
+                sxx, syy, szz, sxy, failed, rel = fail_if_torn(sxx, syy, szz, sxy, T, mats, m)
     else:
         sxx, syy, szz, sxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
     return sxx, syy, szz, sxy, eqps, deq, dwp, T, failed, rel

@@ -7,11 +7,14 @@ are off and numba compiles them with those branches pruned.
 
 Phases of the step at which rows attach functions (``hooks``), in step order:
 ``smoothing`` (after the stress update, before the stress matrix: conservative smoothing),
-``contact`` (after the internal force: tool contact), ``forces`` (after contact: any further
+``tearing`` (after smoothing, before the stress matrix: tearing-parameter failure from the
+kernel-averaged stress, :mod:`sph.tearing`), ``contact`` (after the internal force: tool contact), ``forces`` (after contact: any further
 force on the particles, added to ``sim.force``). Array sizes: ``"n"`` particles.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -19,6 +22,7 @@ from cutting.effect_table import EffectTable, Row
 
 from . import contact as ct
 from .smoothing import conservative_smoothing
+from .tearing import tearing_failure
 
 #: the step's compiled phases, in order (``Simulation.kernels`` lists those switched on)
 ORDER = ("neighbour_search", "velocity_gradient", "continuity", "jaumann_rotation",
@@ -26,7 +30,7 @@ ORDER = ("neighbour_search", "velocity_gradient", "continuity", "jaumann_rotatio
          "internal_force", "monaghan_viscosity", "monaghan_artificial_stress", "body_contact",
          "rigid_contact", "coulomb_friction", "conservative_smoothing", "mass_scaling", "kick",
          "drift")
-PHASES = ("smoothing", "contact", "forces")
+PHASES = ("smoothing", "tearing", "contact", "forces")
 F8, U1 = np.float64, np.uint8
 
 
@@ -55,15 +59,26 @@ def _setup_mass_scaling(sim, p):
 
 
 def _smooth(sim, dt):
-    """Wen–Hicks–Swegle smoothing of velocity and of the step's stress increment."""
+    """Wen–Hicks–Swegle smoothing of velocity (coefficient / √f under mass scaling: its viscous
+    stress then does not depend on f) and of the step's stress increment."""
     if dt == 0.0:
         return
     nl = sim.nl
     conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig, sim._dsig, sim.S,
-                              nl.nbr, nl.nn, sim.cs_coef, sim.failed, sim.mat_id, sim.mats,
-                              sim._v2, sim._sig2, sim.visc_w, sim.other_w)
+                           nl.nbr, nl.nn, sim.cs_coef / math.sqrt(sim.mass_factor), sim.cs_coef,
+                           sim.failed, sim.mat_id, sim.mats, sim._v2, sim._sig2, sim.visc_w,
+                           sim.other_w)
     sim.v, sim._v2 = sim._v2, sim.v
     sim.sig, sim._sig2 = sim._sig2, sim.sig
+
+
+def _tear(sim, dt):
+    """Tearing parameter from the kernel-averaged stress, failure where ``sim.tear_active``."""
+    if dt == 0.0:
+        return
+    nl = sim.nl
+    tearing_failure(sim.x, sim.h, sim.vol, sim.mass, sim.rho, sim.sig, nl.nbr, nl.nn, sim.deq,
+                    sim.T, sim.failed, sim.tear_active, sim.mat_id, sim.mats, sim.other_w)
 
 
 def _contact(sim, dt):
@@ -100,8 +115,8 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
         energies={"external_work": "ext_w", "other": "other_w"}),
     Row("plasticity", arrays={"eqps": (("n",), F8), "wp": (("n",), F8)},
         kernels=("radial_return",), checkpoint=("eqps", "wp"), energies={"plastic": "wp"}),
-    Row("failure", arrays={"T": (("n",), F8), "failed": (("n",), U1)},
-        kernels=("tearing_failure",), checkpoint=("T", "failed")),
+    Row("failure", arrays={"T": (("n",), F8), "failed": (("n",), U1), "deq": (("n",), F8)},
+        kernels=("tearing_failure",), checkpoint=("T", "failed"), hooks={"tearing": _tear}),
     Row("kernel_correction", arrays={"C": (("n", 4), F8)}, kernels=("kernel_correction",),
         checkpoint=("C",)),
     Row("artificial_viscosity", arrays={"visc_w": (("n",), F8)}, params=("alpha", "beta"),

@@ -16,7 +16,9 @@ Time integration is the leapfrog (central difference)::
 with ``Δt = CFL · min_i h_i / (c_i + |v|_max)`` over all bodies (c_i the P-wave speed
 ``√(M/ρ')`` of the particle's material, ρ' the scaled density) — the elastic tool's wave speed
 counts because it is a body like the others. ``mass_scaling`` multiplies every inertial mass by
-its factor f (time step × √f); the volumes, the stress and the contact stiffness are unscaled.
+its factor f (time step × √f); the volumes, the stress and the contact stiffness are unscaled,
+and so are the artificial viscosity (true m, ρ and wave speed ``c0``) and the viscous stress of
+conservative smoothing's velocity blend (its coefficient divided by √f): both are neutral to f.
 
 State (struct of arrays; SI, per unit width): ``x``, ``v`` (n, 2) [m, m/s]; ``mass`` (n,) [kg/m]
 true mass, ``minert`` inertial mass f·m; ``rho`` [kg/m³] true density (continuity equation);
@@ -89,12 +91,14 @@ class Simulation:
     ``tool_geometry``: packed outline (:meth:`cutting.Tool.geometry`) for tool contact;
     ``tool_body``: name of the elastic tool body (None: the tool is rigid and analytic);
     ``work_body``: the body that contacts the tool. ``fext`` (n, 2): constant external forces
-    [N/m] (tests).
+    [N/m] (tests). ``tear_active`` (n,) bool: the particles where the tearing criterion acts
+    (T is integrated and particles fail only there; None: everywhere) — derived from the
+    scene's separation model, not checkpointed.
     """
 
     def __init__(self, bodies, effects: dict, *, cfl=0.3, h_over_dx=1.3, tool_geometry=None,
                  tool_body=None, work_body=None, contact_penalty=1.0, friction=0.0,
-                 fext=None, skin_factor=0.3, threads=None):
+                 fext=None, skin_factor=0.3, threads=None, tear_active=None):
         self.effects = {k: dict(v) for k, v in effects.items()}
         self.cfl = float(cfl)
         self.h_over_dx = float(h_over_dx)
@@ -125,6 +129,8 @@ class Simulation:
         self.load_mask = cat([b.load for b in bodies])
         n = self.n = len(self.x)
         self.fext = None if fext is None else np.asarray(fext, float).reshape(n, 2).copy()
+        self.tear_active = (None if tear_active is None
+                            else np.asarray(tear_active).astype(np.uint8).reshape(n).copy())
         # effect constants (set by the rows' set-up); the values of effects that are off
         self.av, self.mu, self.cs_coef, self.as_eps, self.as_n = None, None, 0.0, 0.0, 1.0
         self.mass_factor = 1.0
@@ -136,7 +142,8 @@ class Simulation:
         self.rho = rho0.copy()
         self.mass = rho0 * self.spacing**2
         self.minert = f * self.mass
-        self.c = self.mats[self.mat_id, M_C] / math.sqrt(f)
+        self.c0 = self.mats[self.mat_id, M_C]
+        self.c = self.c0 / math.sqrt(f)
         self.vol = self.mass / self.rho
         if tool_geometry is not None:
             tmat = self.bodies[self.tool].material if self.tool >= 0 else None
@@ -177,13 +184,14 @@ class Simulation:
         ph.velocity_gradient(self.x, self.v, self.vol, self.h, nl.nbr, nl.nn, self.L, self.C,
                              self.S)
         ph.update_stress(self.L, 0.0 if first else dt, self.rho, self.mass, self.sig,
-                         self.mat_id, self.mats, self.eqps, self.wp, self.T, self.failed,
-                         self.other_w, self._dsig)
-        for hook in self._hooks["smoothing"]:
-            hook(self, 0.0 if first else dt)
+                         self.mat_id, self.mats, self.eqps, self.wp, self.failed, self.deq,
+                         self._dsig)
+        for phase in ("smoothing", "tearing"):
+            for hook in self._hooks[phase]:
+                hook(self, 0.0 if first else dt)
         ph.stress_matrix(self.sig, self.rho, self.C, self.A, self.R, self.as_eps)
-        ph.internal_force(self.x, self.v, self.vol, self.mass, self.minert, self.rho, self.h,
-                          self.c, self.A, nl.nbr, nl.nn, self.force, self.av, self.visc_w, self.R,
+        ph.internal_force(self.x, self.v, self.vol, self.mass, self.rho, self.h, self.c0,
+                          self.A, nl.nbr, nl.nn, self.force, self.av, self.visc_w, self.R,
                           self.as_n, 1.0 / self.h_over_dx, self.other_w, dt)
         dtc = 0.0 if first else dt  # work and slip of the step: none before the first
         for phase in ("contact", "forces"):

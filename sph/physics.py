@@ -11,8 +11,10 @@ when the effect is off), ``g̃ = C_i g``.
   ``conservative_smoothing`` also the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included).
 * :func:`update_stress` — continuity ``ρ̇ = −ρ tr L`` and the one material update of
   :mod:`cutting.laws` (:func:`~cutting.laws.material_update`: Jaumann rotation, Hooke / J2
-  radial return / tearing / the failed-point law, called, never copied): a failed particle
-  keeps only a compressive mean stress.
+  radial return / the failed-point law, called, never copied): a failed particle keeps only a
+  compressive mean stress. Tearing is off there: the ``failure`` row's pass
+  (:mod:`sph.tearing`, after conservative smoothing) integrates T from the kernel-averaged
+  stress and fails particles through the same one-point law.
 * :func:`stress_matrix` — ``A = σ C`` and Monaghan's artificial stress tensor
   ``R_i = −ε σ'_i / ρ_i²`` on the tensile principal stresses (Monaghan 2000; Gray, Monaghan &
   Swift 2001).
@@ -20,11 +22,16 @@ when the effect is off), ``g̃ = C_i g``.
   momentum exactly when C is on)::
 
       m_i dv_i/dt = Σ_j V_i V_j (σ_i C_i + σ_j C_j) g
-                    − Σ_j m'_i m'_j Π_ij g                         Monaghan viscosity
+                    − Σ_j m_i m_j Π_ij g                           Monaghan viscosity
                     + Σ_j m_i m_j (r̂·(R_i + R_j)·r̂) f_ij^n g         artificial stress
 
-  ``Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄'`` for approaching pairs, ``μ_ij = h_ij v_ij·x_ij /
-  (r² + 0.01 h_ij²)`` (Monaghan 1992), ``f_ij = W(r)/W(Δp)``. The artificial-stress pair term is
+  ``Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄`` for approaching pairs, ``μ_ij = h_ij v_ij·x_ij /
+  (r² + 0.01 h_ij²)`` (Monaghan 1992), ``f_ij = W(r)/W(Δp)``. Mass scaling (factor f, inertial
+  masses m' = f m, the wave speed of the time step c/√f) is *neutral* to the viscosity: Π uses
+  the true masses m, the true density ρ and the true wave speed c0 of the material, so its
+  stress ``ρ Π`` is that of the unscaled material; only the acceleration, force / m', is
+  scaled, as for every other force. (With m', ρ' = fρ and c/√f the linear term grew like √f,
+  the quadratic one like f.) The artificial-stress pair term is
   projected on the pair axis (a central force), so angular momentum is conserved; this differs
   from Monaghan's tensor form only by the transverse part.
 * conservative smoothing (the effect's own phase): :mod:`sph.smoothing`.
@@ -145,18 +152,18 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
 
 
 @njit(cache=True, parallel=True)
-def update_stress(L, dt, rho, mass, sig, mat_id, mats, eqps, wp, T, failed, other_w, dsig):
+def update_stress(L, dt, rho, mass, sig, mat_id, mats, eqps, wp, failed, deq, dsig):
     """Continuity ``ρ ← ρ (1 − tr Δε)`` and :func:`cutting.laws.material_update` (rotation,
-    failed-point law / radial return / Hooke, tearing, failure now) of every particle.
+    failed-point law / radial return / Hooke) of every particle, with tearing and failure off:
+    SPH integrates T from a kernel-averaged stress in its own pass (:mod:`sph.tearing`), which
+    reads the step's plastic-strain increment stored in ``deq``.
 
-    ``eqps``/``wp`` (plasticity) and ``T``/``failed`` (failure) are None when their effect is
-    off: the compiled kernel then has no such branch. Plastic work goes to ``wp``, the elastic
-    energy released by a particle failing to ``other_w`` [J/m]. ``dsig`` (conservative
-    smoothing, else None) receives the stress increment of the step.
+    ``eqps``/``wp`` (plasticity) and ``failed``/``deq`` (failure) are None when their effect is
+    off: the compiled kernel then has no such branch. Plastic work goes to ``wp``. ``dsig``
+    (conservative smoothing, else None) receives the stress increment of the step.
     """
     n = L.shape[0]
     plastic = eqps is not None
-    tearing = T is not None and failed is not None
     for i in prange(n):
         mt = mat_id[i]
         dexx, deyy, dexy, wdt = strain_increment(L[i, 0], L[i, 1], L[i, 2], L[i, 3], dt)
@@ -164,22 +171,17 @@ def update_stress(L, dt, rho, mass, sig, mat_id, mats, eqps, wp, T, failed, othe
         eq = 0.0
         if plastic:
             eq = eqps[i]
-        Ti = 0.0
         fi = False
-        if tearing:
-            Ti = T[i]
+        if failed is not None:
             fi = failed[i] != 0
-        sxx, syy, szz, sxy, eq, deq, dwp, Ti, fi, rel = material_update(
-            sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], dexx, deyy, dexy, wdt, eq, Ti, fi,
-            mats, mt, plastic, tearing, tearing)
-        vol = mass[i] / rho[i]
+        sxx, syy, szz, sxy, eq, dq, dwp, _, _, _ = material_update(
+            sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], dexx, deyy, dexy, wdt, eq, 0.0, fi,
+            mats, mt, plastic, False, False)
         if plastic:
             eqps[i] = eq
-            wp[i] += dwp * vol
-        if tearing:
-            T[i] = Ti
-            failed[i] = 1 if fi else 0
-            other_w[i] += rel * vol
+            wp[i] += dwp * mass[i] / rho[i]
+        if deq is not None:
+            deq[i] = dq
         if dsig is not None:
             dsig[i, 0] = sxx - sig[i, 0]
             dsig[i, 1] = syy - sig[i, 1]
@@ -229,11 +231,12 @@ def stress_matrix(sig, rho, C, A, R, as_eps):
 
 
 @njit(cache=True, parallel=True)
-def internal_force(x, v, vol, mass, minert, rho, h, c, A, nbr, nn, force, av, visc_w, R, as_n,
+def internal_force(x, v, vol, mass, rho, h, c0, A, nbr, nn, force, av, visc_w, R, as_n,
                    as_wdp, other_w, dt):
     """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
-    or None) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of the
-    initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w."""
+    or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
+    mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of
+    the initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
@@ -269,9 +272,9 @@ def internal_force(x, v, vol, mass, minert, rho, h, c, A, nbr, nn, force, av, vi
                 vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
                 if vr < 0.0:
                     mu = hij * vr / (r2 + 0.01 * hij * hij)
-                    cij = 0.5 * (c[i] + c[j])
-                    rij = 0.5 * (rho[i] * minert[i] / mass[i] + rho[j] * minert[j] / mass[j])
-                    q = minert[i] * minert[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
+                    cij = 0.5 * (c0[i] + c0[j])
+                    rij = 0.5 * (rho[i] + rho[j])
+                    q = mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
                     fvx -= q * gx
                     fvy -= q * gy
             if R is not None:

@@ -7,6 +7,15 @@ rigid rotation is left alone. The stress *increment* of the step is blended with
 ``c V_j W_ij / S_i`` (failed particles excluded): blending the stress itself would relax any
 body under a sustained load (an elastic tool crept by ~2 spacings over a short cut), blending
 its increment filters the same step-to-step noise without that creep.
+
+Mass scaling (factor f: inertial masses m' = f m, time step ≈ √f Δt₀): the velocity blend
+exchanges the impulse ``J ∝ c m' Δv`` each step, a viscous force ``J/Δt ∝ c √f m Δv/Δt₀``, so at
+a fixed coefficient its viscous stress grows like √f. The engine passes ``c/√f`` for the
+velocity blend (``vcoef``), which makes that stress independent of f (the velocity blend per
+step then shrinks like 1/√f, the relaxation per unit time like 1/f, as for any force acting on
+the scaled masses). The stress-increment blend is relative — a fraction c of the deviation of
+the increment, whatever the step — so its total effect over a cut does not depend on the number
+of steps; it keeps ``c``.
 """
 
 from __future__ import annotations
@@ -21,11 +30,11 @@ from .smoothing_kernel import w_cubic
 
 
 @njit(cache=True, parallel=True)
-def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, coef, failed, mat_id,
-                           mats, v_out, sig_out, visc_w, other_w):
-    """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses) and of the stress
-    increment of the step ``dsig`` into v_out / sig_out; the kinetic and elastic energy it
-    removes go to visc_w / other_w."""
+def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, vcoef, coef, failed,
+                           mat_id, mats, v_out, sig_out, visc_w, other_w):
+    """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses, coefficient ``vcoef``)
+    and of the stress increment of the step ``dsig`` (coefficient ``coef``) into v_out /
+    sig_out; the kinetic and elastic energy it removes go to visc_w / other_w."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
@@ -58,7 +67,7 @@ def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, coef, fa
             mj = minert[j]
             mu = mi * mj / (mi + mj)
             proj = ((v[j, 0] - v[i, 0]) * ex + (v[j, 1] - v[i, 1]) * ey) / r2
-            J = 2.0 * coef * mu * om * proj
+            J = 2.0 * vcoef * mu * om * proj
             dvx += J * ex
             dvy += J * ey
             if not fi:

@@ -77,7 +77,7 @@ def test_conservative_smoothing_conserves_momentum():
     ph.velocity_gradient(sim.x, sim.v, sim.vol, sim.h, nl.nbr, nl.nn, sim.L, None, sim.S)
     v2 = np.zeros_like(sim.v)
     conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig,
-                           np.zeros_like(sim.sig), sim.S, nl.nbr, nl.nn, 0.5, None, sim.mat_id,
+                           np.zeros_like(sim.sig), sim.S, nl.nbr, nl.nn, 0.5, 0.5, None, sim.mat_id,
                            sim.mats, v2, np.zeros_like(sim.sig), np.zeros(sim.n),
                            np.zeros(sim.n))
     sim.v[:] = v2

@@ -1,0 +1,91 @@
+r"""Tearing-parameter failure of SPH particles from a kernel-averaged stress (the ``failure`` row).
+
+The raw particle stress carries an odd–even (checkerboard) pressure mode that is not material
+physics: in the plastic zone of the baseline its RMS is a third of σ_f or more, with a negative
+nearest-neighbour correlation, so a point-wise tearing criterion fired on particles whose kernel
+average was compressive. The criterion therefore reads a smoothed stress::
+
+    σ̄_i = Σ_j V_j σ_j W_ij / Σ_j V_j W_ij        j: i itself and its same-body, non-failed
+                                                     neighbours (Shepard-normalised)
+    T_i += tearing_increment(σ̄_i, Δε̄p_i)         (:func:`cutting.laws.tearing_increment`)
+
+with Δε̄p_i the particle's plastic-strain increment of the step (the radial return of
+:func:`sph.physics.update_stress`, which runs the material update with tearing off). A particle
+whose T reaches T_crit fails now through :func:`cutting.laws.fail_if_torn` — the same one-point
+law as the FE model — on its own (raw) stress; the elastic energy that releases goes to
+``other_w``. ``active`` (uint8 (n,), or None: everywhere) is where the criterion may act: T is
+integrated and particles fail only there (the scene's separation model decides it).
+
+Two passes, so the result does not depend on the order of the particles: T of every particle
+from the stress at the start of the pass, then the failures.
+"""
+
+from __future__ import annotations
+
+from numba import njit, prange
+
+from cutting.laws import M_MTEAR, fail_if_torn, tearing_increment
+
+from .smoothing_kernel import w_cubic
+
+
+@njit(cache=True)
+def smoothed_stress(i, x, h, vol, sig, nbr, nn, failed):
+    """σ̄_i (4 components): Shepard kernel mean over i and its non-failed neighbours."""
+    xi = x[i, 0]
+    yi = x[i, 1]
+    hi = h[i]
+    w0 = vol[i] * w_cubic(0.0, hi)
+    s = w0
+    a0 = w0 * sig[i, 0]
+    a1 = w0 * sig[i, 1]
+    a2 = w0 * sig[i, 2]
+    a3 = w0 * sig[i, 3]
+    for k in range(nn[i]):
+        j = nbr[i, k]
+        if failed[j] != 0:
+            continue
+        ex = xi - x[j, 0]
+        ey = yi - x[j, 1]
+        r = (ex * ex + ey * ey) ** 0.5
+        hij = 0.5 * (hi + h[j])
+        if r >= 2.0 * hij:
+            continue
+        w = vol[j] * w_cubic(r, hij)
+        s += w
+        a0 += w * sig[j, 0]
+        a1 += w * sig[j, 1]
+        a2 += w * sig[j, 2]
+        a3 += w * sig[j, 3]
+    return a0 / s, a1 / s, a2 / s, a3 / s
+
+
+@njit(cache=True, parallel=True)
+def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, mat_id, mats,
+                    other_w):
+    """T += tearing_increment(σ̄, Δε̄p) where active, then fail the particles with T ≥ T_crit
+    (:func:`cutting.laws.fail_if_torn`); released elastic energy to ``other_w`` [J/m]."""
+    n = x.shape[0]
+    for i in prange(n):
+        if failed[i] != 0 or deq[i] <= 0.0:
+            continue
+        if active is not None:
+            if active[i] == 0:
+                continue
+        sxx, syy, szz, sxy = smoothed_stress(i, x, h, vol, sig, nbr, nn, failed)
+        T[i] += tearing_increment(sxx, syy, szz, sxy, deq[i], mats[mat_id[i], M_MTEAR])
+    for i in prange(n):
+        if failed[i] != 0:
+            continue
+        if active is not None:
+            if active[i] == 0:
+                continue
+        sxx, syy, szz, sxy, fi, rel = fail_if_torn(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3],
+                                                   T[i], mats, mat_id[i])
+        if fi:
+            failed[i] = 1
+            sig[i, 0] = sxx
+            sig[i, 1] = syy
+            sig[i, 2] = szz
+            sig[i, 3] = sxy
+            other_w[i] += rel * mass[i] / rho[i]
