@@ -104,11 +104,24 @@ class Selection:
     def setup(self, engine, effects: dict) -> None:
         """Call each selected row's ``setup`` with the parameters the row declares (its
         ``params``, taken from its effect's resolved table): a set-up that reads a parameter
-        its row does not declare fails, so the declaration stays true."""
+        its row does not declare fails, so the declaration stays true; one the table leaves
+        out takes its registry default."""
         for r in self.rows:
             if r.setup is not None:
                 given = effects.get(r.effect, {}) if r.effect else {}
-                r.setup(engine, {k: given[k] for k in r.params})
+                r.setup(engine, {k: given[k] if k in given else _default(r.effect, k)
+                                 for k in r.params})
+
+
+def _default(effect: str, param: str):
+    """The registry default of a parameter left out of an effect's table (an engine built
+    directly, not from a scene, may give ``{}``)."""
+    from .effects import REGISTRY
+
+    for params in REGISTRY[effect].params.values():
+        if param in params:
+            return params[param].default
+    raise KeyError(f"effect {effect!r} has no parameter {param!r}")
 
 
 class EffectTable:

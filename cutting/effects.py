@@ -74,7 +74,14 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
     _e("plasticity", "J2 plasticity, power-law hardening with Lüders strain (radial return)",
        sph={}, fem={}),
     _e("failure", "tearing-parameter failure: at T >= T_crit the material keeps only "
-                  "compressive pressure", sph={}, fem={}, requires=("plasticity",)),
+                  "compressive pressure",
+       sph={"stress": Param(None, "the stress the criterion reads: 'kernel_average' (Shepard "
+                            "mean over same-body neighbours: blind to the particle pressure "
+                            "noise) or 'particle' (the particle's own); not given: "
+                            "kernel_average with separation 'material', particle on the "
+                            "'cut_line' locus (sph/tearing.py says why)",
+                            kind="choice", options=("kernel_average", "particle"))},
+       fem={}, requires=("plasticity",)),
     _e("friction", "Coulomb friction on the tool contact, μ from [process].friction",
        sph={}, fem={}),
     _e("elastic_tool", "the tool is a deformable elastic body of its material "
@@ -195,7 +202,9 @@ def parse_table(table, *, engine: str | None, prefix: str) -> dict[str, dict]:
 def resolve(common: dict, specific: dict, engine: str, *, file: str | None = None
             ) -> dict[str, dict]:
     """The effects one engine runs: shared + engine-specific, each with every parameter filled
-    in (defaults first), checked against the engine and the ``requires`` of each effect."""
+    in (defaults first), checked against the engine and the ``requires`` of each effect. A
+    shared effect may carry a parameter only one engine has (``failure = { stress = ... }`` is
+    SPH's): the other engine ignores it."""
     if engine not in ENGINES:
         raise SceneError(f"unknown method {engine!r} (methods: {', '.join(ENGINES)})",
                          key="method", file=file)
@@ -215,6 +224,8 @@ def resolve(common: dict, specific: dict, engine: str, *, file: str | None = Non
             params = {p: spec.default for p, spec in eff.params[engine].items()}
             for p, v in given.items():
                 if p not in eff.params[engine]:
+                    if source == "effects" and any(p in ps for ps in eff.params.values()):
+                        continue  # a shared effect's parameter of another engine only
                     raise SceneError(f"the {engine} engine's {name!r} has no parameter {p!r}",
                                      key=f"{key}.{p}", file=file)
                 params[p] = eff.params[engine][p].parse(v, f"{key}.{p}")

@@ -233,6 +233,8 @@ class FEEngine:
                                   "deleted cells (mass_lost) + elastic energy released by "
                                   "points failing (released)"),
             "initial_kinetic": m.energy.initial_kinetic,
+            "dissipation": ({"bulk_viscosity": float(self.energies()["viscous"])}
+                            if "artificial_viscosity" in m.effects else {}),
         }
         if m.distortion is not None:
             out["distortion"] = m.distortion.as_dict()

@@ -11,7 +11,8 @@ upstream (left) columns of the workpiece are driven at (V, 0); every particle st
 The tool is fixed: rigid, it is the analytic outline of :meth:`cutting.Tool.geometry` (contact by
 its signed distance); elastic, it is a body of particles of the tool material on a lattice of the
 fine spacing filling the outline, clamped (v = 0) within 1.5 s of its back edges P1–P3 and
-P3–P2, where the reactions Fc, Ft, M are read.
+P3–P2, where the reactions Fc, Ft, M are read. The tearing criterion acts where the scene's
+separation model puts it (:func:`tear_active`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from cutting import chip
+from cutting.separation import locus
 
 from .engine import Body, Simulation
 
@@ -53,6 +55,18 @@ def tool_layout(tool, s) -> np.ndarray:
     return p[d < -0.05 * s]
 
 
+def tear_active(scene, x_work, n: int):
+    """Where the tearing criterion may act (None: everywhere): the separation model's locus
+    (:func:`cutting.separation.locus`) over the workpiece particles at their initial heights;
+    never in the tool (particles after the workpiece's)."""
+    on = locus(x_work[:, 1], scene.fine_spacing, scene.separation_for("sph"))
+    if on is None:
+        return None
+    out = np.zeros(n, dtype=bool)
+    out[: len(x_work)] = on
+    return out
+
+
 def build(scene) -> Simulation:
     """The :class:`~sph.engine.Simulation` of a cutting scene."""
     eff = scene.effects_for("sph")
@@ -76,7 +90,8 @@ def build(scene) -> Simulation:
                      tool_geometry=tool.geometry(), work_body="workpiece",
                      tool_body="tool" if "elastic_tool" in eff else None,
                      contact_penalty=scene.sph.contact_penalty,
-                     friction=scene.process.friction)
+                     friction=scene.process.friction,
+                     tear_active=tear_active(scene, x, sum(len(b.x) for b in bodies)))
     return sim
 
 

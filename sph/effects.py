@@ -66,7 +66,7 @@ def _smooth(sim, dt):
     nl = sim.nl
     conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig, sim._dsig, sim.S,
                            nl.nbr, nl.nn, sim.cs_coef / math.sqrt(sim.mass_factor), sim.cs_coef,
-                           sim.failed, sim.mat_id, sim.mats, sim._v2, sim._sig2, sim.visc_w,
+                           sim.failed, sim.mat_id, sim.mats, sim._v2, sim._sig2, sim.cs_w,
                            sim.other_w)
     sim.v, sim._v2 = sim._v2, sim.v
     sim.sig, sim._sig2 = sim._sig2, sim.sig
@@ -78,7 +78,17 @@ def _tear(sim, dt):
         return
     nl = sim.nl
     tearing_failure(sim.x, sim.h, sim.vol, sim.mass, sim.rho, sim.sig, nl.nbr, nl.nn, sim.deq,
-                    sim.T, sim.failed, sim.tear_active, sim.mat_id, sim.mats, sim.other_w)
+                    sim.T, sim.failed, sim.tear_active, sim.mat_id, sim.mats, sim.other_w,
+                    sim.tear_smooth)
+
+
+def _setup_failure(sim, p):
+    """The stress the criterion reads: as given, else the particle's own on a prescribed locus
+    (``sim.tear_active`` set: the separation model ``cut_line``) and the kernel average where
+    the criterion acts everywhere (``material``) — see :mod:`sph.tearing`."""
+    stress = p["stress"] or ("particle" if sim.tear_active is not None else "kernel_average")
+    sim.tear_smooth = stress == "kernel_average"
+    sim.tear_stress = stress
 
 
 def _contact(sim, dt):
@@ -116,7 +126,8 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
     Row("plasticity", arrays={"eqps": (("n",), F8), "wp": (("n",), F8)},
         kernels=("radial_return",), checkpoint=("eqps", "wp"), energies={"plastic": "wp"}),
     Row("failure", arrays={"T": (("n",), F8), "failed": (("n",), U1), "deq": (("n",), F8)},
-        kernels=("tearing_failure",), checkpoint=("T", "failed"), hooks={"tearing": _tear}),
+        params=("stress",), kernels=("tearing_failure",), checkpoint=("T", "failed"),
+        hooks={"tearing": _tear}, setup=_setup_failure),
     Row("kernel_correction", arrays={"C": (("n", 4), F8)}, kernels=("kernel_correction",),
         checkpoint=("C",)),
     Row("artificial_viscosity", arrays={"visc_w": (("n",), F8)}, params=("alpha", "beta"),
@@ -125,10 +136,10 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
     Row("artificial_stress", arrays={"R": (("n", 3), F8)}, params=("epsilon", "exponent"),
         kernels=("monaghan_artificial_stress",), checkpoint=("R",), setup=_setup_stress),
     Row("conservative_smoothing",
-        arrays={"S": (("n",), F8), "visc_w": (("n",), F8), "_v2": (("n", 2), F8),
+        arrays={"S": (("n",), F8), "cs_w": (("n",), F8), "_v2": (("n", 2), F8),
                 "_sig2": (("n", 4), F8), "_dsig": (("n", 4), F8)},
-        params=("coefficient",), kernels=("conservative_smoothing",), checkpoint=("S", "visc_w"),
-        energies={"viscous": "visc_w"}, hooks={"smoothing": _smooth}, setup=_setup_smoothing),
+        params=("coefficient",), kernels=("conservative_smoothing",), checkpoint=("S", "cs_w"),
+        energies={"viscous": "cs_w"}, hooks={"smoothing": _smooth}, setup=_setup_smoothing),
     Row("mass_scaling", params=("factor",), kernels=("mass_scaling",),
         setup=_setup_mass_scaling),
     Row(None, when=_has_tool,

@@ -134,6 +134,7 @@ class Simulation:
         # effect constants (set by the rows' set-up); the values of effects that are off
         self.av, self.mu, self.cs_coef, self.as_eps, self.as_n = None, None, 0.0, 0.0, 1.0
         self.mass_factor = 1.0
+        self.tear_smooth, self.tear_stress = True, None
         TABLE.allocate(self.table, self, {"n": n})
         self.table.setup(self, self.effects)
         f = self.mass_factor

@@ -105,6 +105,10 @@ class SPHEngine:
             "n_failed": self.n_failed(),
             "load_readings": load_readings(self.sim.tool >= 0),
             "kernels": sim.kernels,
+            "tearing_stress": sim.tear_stress,
+            "dissipation": {name: float(np.sum(w)) for name, w in (
+                ("artificial_viscosity", sim.visc_w), ("conservative_smoothing", sim.cs_w))
+                if w is not None},
             "threads": numba.get_num_threads(),
             "particle_steps_per_s": rate if math.isfinite(rate) else None,
             "neighbour_builds": sim.nl.builds,

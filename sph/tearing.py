@@ -16,6 +16,19 @@ law as the FE model — on its own (raw) stress; the elastic energy that release
 ``other_w``. ``active`` (uint8 (n,), or None: everywhere) is where the criterion may act: T is
 integrated and particles fail only there (the scene's separation model decides it).
 
+The failure effect's ``stress`` parameter chooses the stress the criterion reads:
+``"kernel_average"`` (σ̄) or ``"particle"`` (the particle's own σ). Not given, it follows the
+separation model: the kernel average where the criterion acts everywhere (``material``: there
+the noise-fired failures inside the chip body are what the average removes), the particle's own
+stress on the prescribed ``cut_line`` locus. On the locus the average is the wrong measure: its
+support (2h = 2.6 spacings) straddles the surface that is to part and reaches into the
+compressed zone under the tool tip, so σ̄ there stays compressive and the layer does not part
+at the tip — measured on the baseline (6 across t0, mass scaling 25): 23 failures and Fc 138
+N/mm with σ̄, 65 failures and Fc 95 N/mm with σ; on ``rake30-round`` the layer did not part
+at all and the ploughed chip went unstable without artificial stress. Noise on the locus only
+moves the parting point by about a spacing; the chip body, where noise did the harm, is off
+the locus.
+
 Two passes, so the result does not depend on the order of the particles: T of every particle
 from the stress at the start of the pass, then the failures.
 """
@@ -62,9 +75,11 @@ def smoothed_stress(i, x, h, vol, sig, nbr, nn, failed):
 
 @njit(cache=True, parallel=True)
 def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, mat_id, mats,
-                    other_w):
+                    other_w, smooth):
     """T += tearing_increment(σ̄, Δε̄p) where active, then fail the particles with T ≥ T_crit
-    (:func:`cutting.laws.fail_if_torn`); released elastic energy to ``other_w`` [J/m]."""
+    (:func:`cutting.laws.fail_if_torn`); released elastic energy to ``other_w`` [J/m].
+    ``smooth`` False: the particle's own stress instead of σ̄ (the ``stress = "particle"``
+    choice of the failure effect)."""
     n = x.shape[0]
     for i in prange(n):
         if failed[i] != 0 or deq[i] <= 0.0:
@@ -72,7 +87,10 @@ def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, 
         if active is not None:
             if active[i] == 0:
                 continue
-        sxx, syy, szz, sxy = smoothed_stress(i, x, h, vol, sig, nbr, nn, failed)
+        if smooth:
+            sxx, syy, szz, sxy = smoothed_stress(i, x, h, vol, sig, nbr, nn, failed)
+        else:
+            sxx, syy, szz, sxy = sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3]
         T[i] += tearing_increment(sxx, syy, szz, sxy, deq[i], mats[mat_id[i], M_MTEAR])
     for i in prange(n):
         if failed[i] != 0:

@@ -9,7 +9,9 @@ particles farther than 3Δ from the edges (full kernel support).
     (checkerboard, + on even i + j) and σxy = 100 MPa. The raw stress of a + particle is
     σm = +300 MPa, σ_max = 400 MPa: a point-wise criterion gives dT = (8/3)^4 Δε̄p > 0. The
     cubic spline at h = 1.3 Δ averages the checkerboard to 5e-4 of its amplitude, so σ̄ has
-    σm ≈ −200 MPa, σ_max ≈ −100 MPa < 0: the smoothed pass accumulates no tearing, T stays 0.
+    σm ≈ −200 MPa, σ_max ≈ −100 MPa < 0: the smoothed pass accumulates no tearing, T stays 0;
+    with ``smooth`` off (the failure effect's ``stress = "particle"``) the + particles get
+    exactly (8/3)^4 Δε̄p.
 (b) Uniform uniaxial tension σxx = 300 MPa (σ_max = σ, σm = σ/3: integrand 1): the Shepard
     mean of a uniform field is the field, so dT = Δε̄p to 1e-12 in the interior.
 (c) Failure: T starts just below T_crit = 0.5 under (b); the step takes it past T_crit, every
@@ -31,7 +33,7 @@ N1 = 14
 DEQ = 0.01
 
 
-def _block(sig, T0=0.0, active=None):
+def _block(sig, T0=0.0, active=None, smooth=True):
     x = lattice(N1, N1, DX)
     n = len(x)
     h = np.full(n, 1.3 * DX)
@@ -46,7 +48,7 @@ def _block(sig, T0=0.0, active=None):
     failed = np.zeros(n, np.uint8)
     other_w = np.zeros(n)
     tearing_failure(x, h, vol, mass, rho, s, nl.nbr, nl.nn, np.full(n, DEQ), T, failed, active,
-                    np.zeros(n, np.int32), mats, other_w)
+                    np.zeros(n, np.int32), mats, other_w, smooth)
     interior = np.all((x > 3 * DX) & (x < (N1 - 3) * DX), axis=1)
     return x, s, T, failed, other_w, interior, mats, vol
 
@@ -65,6 +67,10 @@ def test_odd_even_mode_under_compression_does_not_tear():
     assert np.all(raw[c > 0] > 0.0) and np.all(raw[c > 0] == pytest.approx((8 / 3) ** 4 * DEQ))
     assert np.all(T[interior] == 0.0)
     assert not failed.any()
+    # the 'particle' choice of the failure effect reads the raw stress: the same block tears
+    _, _, Tp, _, _, interior, _, _ = _block(lambda x: _checker(x)[0], smooth=False)
+    np.testing.assert_allclose(Tp[interior & (c > 0)], (8 / 3) ** 4 * DEQ, rtol=1e-12)
+    assert np.all(Tp[c < 0] == 0.0)
 
 
 def test_uniaxial_tension_gives_dT_equal_deq():
