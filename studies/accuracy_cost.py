@@ -1,10 +1,13 @@
 """Study ``accuracy_cost``: what accuracy in the cutting force costs in wall time and memory.
 
-For each method, the ``baseline`` resolution ladder of ``fig7`` (the same cached runs):
-the error of each run's steady Fc against that method's Richardson-extrapolated value, plotted
-against wall time and peak memory (log–log), and a table of the wall time needed for 10 %, 5 %
-and 2 % error from a power-law fit ``error = a · time^b`` through the ladder (marked
-"extrapolated" outside the measured range).
+For each method, the ``baseline`` resolution ladder of ``fig7`` (the same cached runs): the
+error of each run's steady Fc against one **common reference** — the Richardson-extrapolated Fc
+of the first method in :data:`REFERENCE_ORDER` whose ladder may be fitted
+(:func:`studies.fig7.fit_verdict`: FE erosion only in the asymptotic range), stated in the
+report — plotted against wall time and peak memory (log–log), and a table of the wall time
+needed for 10 %, 5 % and 2 % error from a power-law fit ``error = a · time^b`` through the
+ladder (marked "extrapolated" outside the measured range). Against a common reference the error
+of a method includes its bias (e.g. what erosion removes), not only its discretisation error.
 """
 
 from __future__ import annotations
@@ -15,9 +18,23 @@ import numpy as np
 
 from studies import plots
 from studies.base import Study
-from studies.fig7 import SCENES, convergence_table, ladder_cases
+from studies.fig7 import SCENES, convergence_table, fit_verdict, ladder_cases, pair_label
 
 TARGETS = (0.10, 0.05, 0.02)
+#: which method's extrapolated Fc is the common reference, first that may be fitted
+REFERENCE_ORDER = ("sph", "fem")
+
+
+def reference(done: dict) -> tuple[float | None, str]:
+    """(reference Fc [N/m], how it was chosen) for the ladder runs ``done``."""
+    for m in REFERENCE_ORDER:
+        _, _, res, _ = convergence_table(done, m, "Fc")
+        fit, _why = fit_verdict(done, m, res)
+        if fit:
+            label = next((pair_label(c) for c in done if c.method == m), m)
+            return res["f_ext"], (f"the Richardson-extrapolated Fc of {m.upper()} ({label}): "
+                                  f"{res['f_ext'] / 1e3:.4g} N/mm")
+    return None, "none: no ladder may be fitted (see fig7)"
 
 
 def time_to_error(times, errors, target):
@@ -46,14 +63,16 @@ class AccuracyCost(Study):
     def write(self, rep, done, root, level):
         fig, axes = plots.figure(2, 1, width=4.6)
         rows, table, headline = [], [], {}
+        ref, how = reference(done)
+        rep.text(f"Common reference for every method's error: {how}.")
+        rep.text()
         for m in self.methods:
-            ns, vals, res, _ = convergence_table(done, m, "Fc")
-            if res is None or not math.isfinite(res["f_ext"]):
-                continue
+            if ref is None:
+                break
             runs = sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()
                            if c.method == m and s.get("status") == "complete"
                            and s.get("steady")), key=lambda x: x[0])
-            err = [abs(s["steady"]["Fc"] - res["f_ext"]) / abs(res["f_ext"]) for _, s in runs]
+            err = [abs(s["steady"]["Fc"] - ref) / abs(ref) for _, s in runs]
             wall = [s["wall_time_s"] for _, s in runs]
             mem = [s["peak_rss_mb"] for _, s in runs]
             st = plots.METHOD_STYLE[m]
@@ -68,14 +87,15 @@ class AccuracyCost(Study):
                 headline[f"{m}_t{int(100 * target)}"] = tt
         for ax, xl in zip(axes[0], ("wall time [s]", "peak memory [MiB]"), strict=True):
             ax.set_xlabel(xl)
-            ax.set_ylabel("|Fc − Fc_ext| / Fc_ext")
+            ax.set_ylabel("|Fc − Fc_ref| / Fc_ref")
             ax.grid(alpha=0.3, which="both")
             ax.legend(fontsize=8)
         plots.save(fig, rep.figure("accuracy_cost.png",
                                    "Error in steady Fc against wall time and memory"))
         rep.table("accuracy_cost_runs", ["method", "cells across t0", "particles / cells",
                                          "Fc N/mm", "error %", "wall s", "peak MiB"], rows,
-                  caption="The ladder (error against the method's own extrapolated Fc)")
+                  caption="The ladder (error against the common reference)")
         rep.table("time_to_error", ["method", "error in Fc", "wall time s", "how"], table,
                   caption="Wall time to reach a given error in Fc (power-law fit of the ladder)")
+        headline["reference_Fc"] = ref
         return headline

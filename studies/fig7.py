@@ -23,7 +23,9 @@ from studies.base import Study, level_scene
 from studies.convergence import noise_pairs, richardson
 from studies.runner import Case
 
-LADDERS = {"quick": {"sph": (4, 6, 9), "fem": (4, 6, 9)},
+#: quick: SPH at 6 / 9 / 12 across t0 (the separation issue's acceptance ladder; 12 is above
+#: the field's routine 10), FE at 4 / 6 / 9 (erosion is not fitted at these resolutions anyway)
+LADDERS = {"quick": {"sph": (6, 9, 12), "fem": (4, 6, 9)},
            "full": {"sph": (8, 12, 18, 27), "fem": (8, 12, 18, 27)}}
 QUANTITIES = (("Fc", "N/mm", 1e-3), ("Ft", "N/mm", 1e-3), ("M", "N·m/m", 1.0))
 
