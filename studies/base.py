@@ -29,6 +29,30 @@ def level_scene(ref: str, level: str, resolution: int, extra=()):
 
     return sc.load(ref, [*LEVEL_OVERRIDES[level], *extra,
                          f"resolution.cells_across_t0={int(resolution)}"])
+#: short names of the numerical dissipation terms of a summary's ``work_shares``
+DISSIPATION_NAMES = {"artificial_viscosity": "AV", "conservative_smoothing": "CS",
+                     "bulk_viscosity": "bulk visc."}
+
+
+def dissipation(summary: dict) -> str:
+    """The share of the input work each numerical term dissipated, e.g. ``AV 12 %, CS 2.1 %``
+    (from ``work_shares`` of a run's summary; '—' when it has none)."""
+    ws = summary.get("work_shares") or {}
+    parts = [f"{DISSIPATION_NAMES.get(k[12:], k[12:])} {100 * v:.3g} %"
+             for k, v in ws.items() if k.startswith("dissipation.")]
+    return ", ".join(parts) or "—"
+
+
+def chip_pieces(summary: dict) -> str:
+    """Chip continuity of a run: connected pieces and the failed share inside the chip body,
+    e.g. ``1 (0.4 % failed)``; '—' without a chip."""
+    n = summary.get("chip_components")
+    if n is None:
+        return "—"
+    f = summary.get("failed_in_chip_share")
+    return f"{n}" + ("" if f is None else f" ({100 * f:.2g} % failed)")
+
+
 CACHE = Path("runs") / "cache"
 REPORTS = Path("reports")
 

@@ -9,7 +9,7 @@ change against all-on, and the change of the steady Fc.
 from __future__ import annotations
 
 from studies import plots
-from studies.base import Study, level_scene
+from studies.base import Study, dissipation, level_scene
 from studies.fig7 import SCENES
 from studies.runner import Case
 
@@ -49,7 +49,7 @@ class EffectCost(Study):
                 fc = (s.get("steady") or {}).get("Fc")
                 dfc = 100 * (fc - fc_ref) / fc_ref if (fc is not None and fc_ref) else None
                 rows.append([m, c.label, s.get("status"), 1e3 * tps, 100 * (tps - t_ref) / t_ref,
-                             fc / 1e3 if fc is not None else None, dfc])
+                             fc / 1e3 if fc is not None else None, dfc, dissipation(s)])
                 labels.append(c.label)
                 costs.append(1e3 * tps)
             ax = axes[0, k]
@@ -59,6 +59,8 @@ class EffectCost(Study):
             headline[m] = {"ms_per_step_all_on": 1e3 * t_ref}
         plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn"))
         rep.table("effect_cost", ["method", "case", "status", "ms / step", "Δ time %",
-                                  "steady Fc N/mm", "Δ Fc %"], rows,
-                  caption="Cost and effect of each effect (baseline)")
+                                  "steady Fc N/mm", "Δ Fc %", "numerical dissipation"], rows,
+                  caption="Cost and effect of each effect (baseline). 'no mass_scaling' is "
+                          "the check that forces do not depend on the mass-scaling factor: Fc "
+                          "at f = 1 against the level's f (target: within 5 %)")
         return headline

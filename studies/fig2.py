@@ -18,7 +18,7 @@ import numpy as np
 
 from cutting import results
 from studies import plots
-from studies.base import Study, level_scene
+from studies.base import Study, dissipation, level_scene
 from studies.frames import draw, last_frame, triangle_quality
 from studies.runner import Case
 
@@ -71,7 +71,7 @@ class Fig2(Study):
                          _pct(s.get("chip_deleted_share")), s.get("chip_components", "—"),
                          _pct(s.get("chip_largest_share")), _pct(s.get("failed_in_chip_share")),
                          s.get("failed_layers", "—"), s.get("dead_cells", "—"),
-                         s.get("orphan_nodes", "—"), qmin,
+                         s.get("orphan_nodes", "—"), qmin, dissipation(s),
                          s.get("n_cells", s.get("n_particles")), s.get("wall_time_s")])
             head[c.label] = {"status": s.get("status"),
                              "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0),
@@ -98,7 +98,8 @@ class Fig2(Study):
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
                            "chip deleted %", "chip pieces", "largest piece %",
                            "failed in chip %", "failed layers", "dead cells", "orphan nodes",
-                           "worst triangle quality", "cells / particles", "wall s"], rows,
+                           "worst triangle quality", "numerical dissipation",
+                           "cells / particles", "wall s"], rows,
                   caption="Element death (erosion) vs the SPH separation models. Chip deleted: "
                           "dead share of the chip-layer cells the tool has passed; chip pieces: "
                           "connected components of chip material (cutting.chip); failed in "

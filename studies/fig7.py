@@ -19,7 +19,7 @@ import numpy as np
 
 from cutting.units import LBF_PER_IN
 from studies import plots
-from studies.base import Study, level_scene
+from studies.base import Study, chip_pieces, dissipation, level_scene
 from studies.convergence import noise_pairs, richardson
 from studies.runner import Case
 
@@ -104,6 +104,10 @@ def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
     if res["oscillatory"] or not ASYMPTOTIC_BAND[0] <= ratio <= ASYMPTOTIC_BAND[1]:
         return False, f"erosion: not in the asymptotic range (ratio {ratio:.2f})"
     return True, "fitted (erosion in the asymptotic range)"
+
+
+def _pct(x):
+    return None if x is None else 100.0 * float(x)
 
 
 def _se(v, scale):
@@ -197,11 +201,15 @@ class Fig7(Study):
             return None if v is None else v / LBF_PER_IN
 
         lbf = [[c.method, c.scene.resolution.cells_across_t0, lb(s, "Fc"), lb(s, "Fc_se"),
-                lb(s, "Ft"), lb(s, "Ft_se"), s.get("status"), s.get("wall_time_s")]
+                lb(s, "Ft"), lb(s, "Ft_se"), s.get("status"), chip_pieces(s),
+                _pct(s.get("chip_deleted_share")), dissipation(s), s.get("wall_time_s")]
                for c, s in sorted(
                     done.items(), key=lambda kv: (kv[0].method,
                                                   kv[0].scene.resolution.cells_across_t0))]
         rep.table("fig7_runs", ["method", "cells across t0", "Fc lbf/in", "Fc SE lbf/in",
-                                "Ft lbf/in", "Ft SE lbf/in", "status", "wall s"], lbf,
-                  caption="All runs, inch–pound units")
+                                "Ft lbf/in", "Ft SE lbf/in", "status", "chip pieces",
+                                "chip deleted %", "numerical dissipation", "wall s"], lbf,
+                  caption="All runs, inch–pound units; chip pieces (failed share inside the "
+                          "chip body), the deleted share of the chip layer (FE erosion) and "
+                          "the share of the input work each numerical term dissipated")
         return headline

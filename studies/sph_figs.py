@@ -17,7 +17,7 @@ from cutting import scene as sc
 from cutting import theory
 from cutting.chip import chip_measures, cleavage_lines, stagnation_area
 from studies import plots
-from studies.base import Study, level_scene
+from studies.base import Study, chip_pieces, dissipation, level_scene
 from studies.frames import draw, last_frame
 from studies.runner import Case
 
@@ -86,22 +86,30 @@ class Fig3(Study):
             m = measure(c, root)
             th = theory.for_scene(c.scene)
             mer, ls = th["merchant"], th["lee_shaffer"]
+            mh = th.get("merchant_hardening") or {}
             st = s.get("steady") or {}
             items.append((c, s, c.label))
             rows.append([c.label, s.get("status"), st.get("Fc", math.nan) / 1e3,
                          st.get("Ft", math.nan) / 1e3, mer["Fc"] / 1e3,
+                         mh["Fc"] / 1e3 if mh else None,
                          ls["Fc"] / 1e3 if ls else None, m["chip_thickness_ratio"], mer["r"],
                          ls["r"] if ls else None, m["shear_angle_deg"],
-                         math.degrees(mer["phi"]), math.degrees(ls["phi"]) if ls else None])
+                         math.degrees(mer["phi"]), math.degrees(ls["phi"]) if ls else None,
+                         chip_pieces(s), dissipation(s)])
             head[c.scene.name] = {"Fc": st.get("Fc"), "r": m["chip_thickness_ratio"]}
         _image_grid(rep, "fig3_grid.png", "Chips at the end of the cut: rake +30°, 0°, −30° "
                     "(rows) × t0 = 0.005, 0.010, 0.020 in (columns), coloured by ε̄p", items,
                     root, 3)
         rep.table("fig3", ["case", "status", "Fc N/mm", "Ft N/mm", "Merchant Fc",
-                           "Lee–Shaffer Fc", "chip ratio r", "Merchant r", "Lee–Shaffer r",
-                           "shear angle φ °", "Merchant φ °", "Lee–Shaffer φ °"], rows,
+                           "Merchant Fc, hardening", "Lee–Shaffer Fc", "chip ratio r",
+                           "Merchant r", "Lee–Shaffer r", "shear angle φ °", "Merchant φ °",
+                           "Lee–Shaffer φ °", "chip pieces", "numerical dissipation"], rows,
                   caption="Steady forces and chip geometry beside the shear-plane theories "
-                          "(τ_s = σ_y/√3)")
+                          "(τ_s = σ_y/√3, and τ_s = σ_f(ε̄)/√3 at the shear-plane strain "
+                          "ε̄ = γ/√3 with hardening); chip pieces: connected components of the "
+                          "chip (failed share inside the chip body); numerical dissipation: "
+                          "share of the input work taken by artificial viscosity (AV) and "
+                          "conservative smoothing (CS)")
         return head
 
 
@@ -177,15 +185,17 @@ class Refinement(Study):
                          s.get("status"), tc / c.scene.t0 if tc else None, r,
                          m["shear_angle_deg"], m["stagnation_mm2"],
                          st.get("Fc", math.nan) / 1e3, st.get("Ft", math.nan) / 1e3,
-                         s.get("wall_time_s")])
+                         chip_pieces(s), dissipation(s), s.get("wall_time_s")])
             head[c.label] = {"r": r, "stagnation_mm2": m["stagnation_mm2"]}
         _image_grid(rep, f"{self.name}_refinement.png", f"{self.scene_name} at three "
                     "resolutions, coloured by ε̄p", items, root, 3)
         rep.table(self.name, ["cells across t0", "particles", "status", "t_c / t0",
                               "chip ratio r", "shear angle φ °", "stagnation area mm²",
-                              "Fc N/mm", "Ft N/mm", "wall s"], rows,
+                              "Fc N/mm", "Ft N/mm", "chip pieces", "numerical dissipation",
+                              "wall s"], rows,
                   caption="Chip thickness, shear angle and the stagnation zone (material "
-                          "within 1.5 t0 of the tip moving slower than 10 % of V)")
+                          "within 1.5 t0 of the tip moving slower than 10 % of V); chip "
+                          "pieces and numerical dissipation as in fig3")
         return head
 
 
