@@ -1,0 +1,34 @@
+r"""Forces do not depend on the mass-scaling factor (the viscosity is neutral to it).
+
+Problem: the ``baseline`` scene (+30° rake, t0 = 0.01 in, elastic tool, μ = 0.5, separation
+``cut_line``) with SPH at 6 particles across t0 to its full travel (0.06 in), mass scaling off
+(f = 1), f = 4 and f = 25 (the quick level's). Under mass scaling the inertial mass is f·m and
+the wave speed c/√f; the Monaghan viscosity is written with the true masses, density and wave
+speed, and the conservative-smoothing velocity blend carries 1/√f, so their stresses do not
+grow with f (:mod:`sph.physics`, :mod:`sph.smoothing`); inertia itself is small at every f
+(ρ f V²/σ_y ≤ 0.023). Asserted: each steady Fc (drift test, :mod:`cutting.steady`) within 5 %
+of the f = 1 value, and f = 25 within 5 % of f = 1 (the separation issue's acceptance figure;
+measured 96.9 / 96.0 / 95.4 N/mm). Before the fix the same comparison was 88.9 vs 104.6 N/mm.
+"""
+
+import pytest
+
+import cutting
+from sph.run import run
+
+FACTORS = (1, 4, 25)
+
+
+def _fc(f, tmp_path):
+    ms = "effects.mass_scaling=false" if f == 1 else f"effects.mass_scaling={{factor = {f}}}"
+    scene = cutting.load("baseline", ["resolution.cells_across_t0=6", ms, "outputs.frames=2"])
+    s = run(scene, tmp_path / f"f{f}", progress=False)
+    assert s["status"] == "complete", s.get("error")
+    assert s["steady"] is not None, "no steady window"
+    return s["steady"]["Fc"]
+
+
+def test_cutting_force_independent_of_mass_scaling(tmp_path):
+    fc = {f: _fc(f, tmp_path) for f in FACTORS}
+    for f in FACTORS[1:]:
+        assert fc[f] == pytest.approx(fc[1], rel=0.05), fc
