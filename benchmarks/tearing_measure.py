@@ -47,7 +47,7 @@ def kernel_mean(sim, field, use):
         js = js[use[js]]
         r = np.hypot(*(sim.x[i] - sim.x[js]).T)
         hij = 0.5 * (sim.h[i] + sim.h[js])
-        w = np.array([w_cubic(a, b) for a, b in zip(r, hij)]) * sim.vol[js]
+        w = np.array([w_cubic(a, b) for a, b in zip(r, hij, strict=True)]) * sim.vol[js]
         w0 = w_cubic(0.0, sim.h[i]) * sim.vol[i]
         out[i] = (w0 * field[i] + w @ field[js]) / (w0 + w.sum())
     return out
@@ -71,7 +71,7 @@ def measure(folder: Path) -> dict:
     sm = sig[:, :3].sum(1) / 3.0
     mats = sim.mats
     sf = np.array([flow_stress(e, mats[m, M_SY], mats[m, M_A], mats[m, M_N], mats[m, M_EL])
-                   for e, m in zip(sim.eqps, sim.mat_id)])
+                   for e, m in zip(sim.eqps, sim.mat_id, strict=True)])
     q = np.array([von_mises(*row) for row in sig])
     plastic = work & ~failed & (sim.eqps > 0) & (q >= 0.95 * sf)
     mean = kernel_mean(sim, sm, work & ~failed)

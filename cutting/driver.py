@@ -290,7 +290,8 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     fields = engine.summary_fields(wall)
     summary = {
         "status": status, "method": engine.method, "scene": scene.name,
-        "separation": scene.separation_for(engine.method).describe(), "scene_hash": scene.hash, "steps": engine.steps, "time": engine.t,
+        "separation": scene.separation_for(engine.method).describe(), "scene_hash": scene.hash,
+        "steps": engine.steps, "time": engine.t,
         "wall_time_s": wall, "peak_rss_mb": peak_rss_mb(), "steady": steady_forces(hist),
         "energy": engine.energies(),
         "max_balance_error": float(np.max(np.abs(hist["balance_error"][1:])))

@@ -36,9 +36,9 @@ import json
 from dataclasses import dataclass
 
 from . import effects as fx
+from . import separation as sepm
 from . import spec
 from .errors import SceneError
-from . import separation as sepm
 from .material import Material
 from .scene_toml import dumps_toml
 from .separation import Separation

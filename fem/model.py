@@ -11,14 +11,12 @@ Discretisation (plane strain, per unit width):
 - the velocity gradient and ``det J`` at the quadrature points through one ``fem.Expression``;
 - the mean-dilatation (B-bar) stress update of :mod:`fem.kernels` with the pointwise laws of
   :mod:`cutting.laws` (Jaumann/Hughes–Winget rotation, radial return, tearing);
-- row-sum lumped mass ``m_a = Σ_e ∫_e ρ0 N_a dA`` on the reference configuration (mass is
-  Lagrangian: it does not change with the motion), positive for Q1;
+- row-sum lumped mass ``m_a = Σ_e ∫_e ρ0 N_a dA`` on the reference configuration (> 0 for Q1);
 - central differences: ``v^{n+½} = v^{n−½} + Δt_mid M⁻¹(f_c − f_int)``, ``x^{n+1} = x^n +
   Δt v^{n+½}``, ``Δt`` from the CFL condition of the smallest current live element.
 
-Parallel layout: everything is indexed by local cells / local nodes (owned + ghosts) of the
-dolfinx index maps, and the assembled force is completed with ``scatter_reverse``; reductions
-(energies, loads) sum owned entries only. Only serial runs are tested.
+Parallel layout: local cells / nodes (owned + ghosts) of the dolfinx index maps, the force
+completed with ``scatter_reverse``, reductions over owned entries. Only serial runs are tested.
 """
 
 from __future__ import annotations
@@ -188,8 +186,7 @@ class ExplicitModel:
         return C.boundary_segments(self.cells[cells], self.sign0[cells], self.nn)
 
     def refresh_contact(self) -> None:
-        """Slave candidates: nodes of live slave cells (follows element deletion; orphans
-        drop out)."""
+        """Slave candidates: nodes of live slave cells (follows element deletion)."""
         c = self.contact
         if c is None:
             return

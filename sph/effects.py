@@ -7,9 +7,10 @@ are off and numba compiles them with those branches pruned.
 
 Phases of the step at which rows attach functions (``hooks``), in step order:
 ``smoothing`` (after the stress update, before the stress matrix: conservative smoothing),
-``tearing`` (after smoothing, before the stress matrix: tearing-parameter failure from the
-kernel-averaged stress, :mod:`sph.tearing`), ``contact`` (after the internal force: tool contact), ``forces`` (after contact: any further
-force on the particles, added to ``sim.force``). Array sizes: ``"n"`` particles.
+``tearing`` (after smoothing, before the stress matrix: tearing-parameter failure,
+:mod:`sph.tearing`), ``contact`` (after the internal force: tool contact), ``forces`` (after
+contact: any further force on the particles, added to ``sim.force``). Array sizes: ``"n"``
+particles.
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@ Problems:
 1. Locus on the SPH lattice of spacing s (rows at y = ±s/2, ±3s/2, …): with band 1 the rows at
    ±s/2 are in, ±3s/2 out; FE cell centroids of the parting row (y = 0) in, the rows beside it
    (y = ±s) out; band 2 takes ±3s/2 too. ``material`` → None (everywhere); ``none`` → empty.
-2. Scene: the model of a scene without the table is ``material``; ``[fem.separation]`` overrides for FE only; ``none``
+2. Scene: the model of a scene without the table is ``material``; ``[fem.separation]``
+   overrides for FE only; ``none``
    with a failure criterion on is one SceneError naming ``separation.model``; the FE method refuses
    ``none``; the resolved scene's TOML reads back to the same hash.
 3. FE stress update on one cell of four points in simple shear, ``L = [[0, γ̇], [0, 0]]``,
