@@ -34,7 +34,8 @@ def reference(done: dict) -> tuple[float | None, str]:
             label = next((pair_label(c) for c in done if c.method == m), m)
             return res["f_ext"], (f"the Richardson-extrapolated Fc of {m.upper()} ({label}): "
                                   f"{res['f_ext'] / 1e3:.4g} N/mm")
-    return None, "none: no ladder may be fitted (see fig7)"
+    return None, ("none — no ladder is in the asymptotic range (see fig7's 'fit' column), so "
+                  "no error is estimated; the ladder's forces, wall times and memory are listed")
 
 
 def time_to_error(times, errors, target):
@@ -68,7 +69,14 @@ class AccuracyCost(Study):
         rep.text()
         for m in self.methods:
             if ref is None:
-                break
+                rows += [[m, c.scene.resolution.cells_across_t0,
+                          s.get("n_particles", s.get("n_cells")),
+                          (s.get("steady") or {}).get("Fc", math.nan) / 1e3, None,
+                          s.get("wall_time_s"), s.get("peak_rss_mb")]
+                         for c, s in sorted(done.items(), key=lambda kv:
+                                            kv[0].scene.resolution.cells_across_t0)
+                         if c.method == m]
+                continue
             runs = sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()
                            if c.method == m and s.get("status") == "complete"
                            and s.get("steady")), key=lambda x: x[0])

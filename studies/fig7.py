@@ -63,6 +63,8 @@ def convergence_table(done: dict, method: str, quantity: str):
 #: erosion ladder may still be fitted, and the band of Roache's asymptotic ratio accepted
 ERODED_SHARE_TOL = 0.02
 ASYMPTOTIC_BAND = (0.8, 1.25)
+#: observed orders accepted for a Richardson fit (both methods are first to second order)
+ORDER_BAND = (0.5, 4.0)
 
 
 def erosion(case) -> bool:
@@ -80,14 +82,20 @@ def pair_label(case) -> str:
 
 
 def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
-    """(fit it?, why) for the Richardson fit of ``method``'s ladder: always for a method that
-    does not erode; for erosion only if the deleted chip share of the finest three runs varies
-    by less than :data:`ERODED_SHARE_TOL`, the convergence is monotone and Roache's asymptotic
-    ratio lies in :data:`ASYMPTOTIC_BAND`."""
+    """(fit it?, why) for the Richardson fit of ``method``'s ladder. Every method: only a
+    monotone ladder (Celik et al. 2008: oscillatory convergence has no extrapolated value)
+    with an observed order in :data:`ORDER_BAND` (beyond it the three values are not in the
+    asymptotic range: the "order" then measures noise or a change of regime). Erosion in
+    addition only if the deleted chip share of the finest three runs varies by less than
+    :data:`ERODED_SHARE_TOL` and Roache's asymptotic ratio lies in :data:`ASYMPTOTIC_BAND`."""
     from studies.convergence import asymptotic_ratio
 
     if res is None or not math.isfinite(res["f_ext"]):
         return False, "no extrapolation (fewer than 3 steady runs, or p ≤ 0)"
+    if res["oscillatory"]:
+        return False, "oscillatory (no extrapolated value)"
+    if not ORDER_BAND[0] <= res["p"] <= ORDER_BAND[1]:
+        return False, f"observed order {res['p']:.2g} outside {ORDER_BAND[0]:g}–{ORDER_BAND[1]:g}"
     runs = sorted((c.scene.resolution.cells_across_t0, c, s) for c, s in done.items()
                   if c.method == method and s.get("status") == "complete" and s.get("steady"))
     if not any(erosion(c) for _, c, _ in runs):
