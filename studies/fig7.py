@@ -149,7 +149,7 @@ class Fig7(Study):
                                 color=st["color"], capsize=2, elinewidth=0.8, fmt="none")
                 fit, why = fit_verdict(done, m, res)
                 if not fit:
-                    unfitted.add(f"{m}: {why}")
+                    unfitted.add(f"{m} {q}: {why}")
                     res = None if res is None or not math.isfinite(res["f_ext"]) else res
                 if fit:
                     ax.axhline(res["f_ext"] * scale, color=st["color"], ls="--", lw=0.8)
