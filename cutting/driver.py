@@ -30,7 +30,8 @@ everything that is not physics:
   sample; a ``FloatingPointError`` ends the run with status ``failed`` and its message in
   ``error``; a status string from :meth:`Engine.step` (``distorted``) ends it with that status.
 - **steady state** — :func:`cutting.steady.steady_forces` on the history (one threshold:
-  :data:`cutting.steady.MIN_ROWS` rows).
+  :data:`cutting.steady.MIN_ROWS` rows); without one, ``steady_reason`` and the marked
+  ``last_window`` means (:func:`cutting.steady.no_steady_reason`).
 - **summary** — the common fields (status, method, scene, separation (the model the method
   ran, :mod:`cutting.separation`), scene_hash, steps, time, wall_time_s
   summed over the segments of a resumed run, peak_rss_mb, steady, energy, max_balance_error
@@ -57,7 +58,7 @@ import numpy as np
 from .errors import SceneError
 from .progress import Progress
 from .results import LOAD_NAMES, RunFolder, peak_rss_mb, read_history, versions
-from .steady import steady_forces
+from .steady import no_steady_reason, steady_forces
 
 CHECKPOINT = "checkpoint.npz"
 #: load samples aimed at per history row (sets the sampling interval k, see the module doc)
@@ -299,6 +300,8 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
         "versions": {**versions(), **fields.pop("versions", {})},
     }
     summary.update(fields)
+    if summary["steady"] is None:
+        summary["steady_reason"], summary["last_window"] = no_steady_reason(hist)
     summary["work_shares"] = work_shares(summary["energy"], summary.get("dissipation"))
     if error:
         summary["error"] = error

@@ -24,7 +24,9 @@ standard deviation σ it tends to σ/√n · √((1 + ρ)/(1 − ρ)); for white
 
 A run's steady forces (:func:`steady_forces`, what ``summary.json`` reports for both engines)
 are sought only in a history of at least :data:`MIN_ROWS` rows, the t = 0 row included: a run
-that stopped earlier (distorted, failed) reports none.
+that stopped earlier (distorted, failed) reports none. A run without a steady window says why
+(:func:`no_steady_reason`: too short, not finite, or the drift that failed the test) and still
+reports the mean of its last window, marked ``"steady": false``, with that drift.
 """
 
 from __future__ import annotations
@@ -131,3 +133,42 @@ def steady_forces(history: dict) -> dict | None:
         return None
     cols = [k for k in LOAD_COLUMNS if k in history]
     return steady_state(t, {k: history[k] for k in cols})
+
+
+#: the trailing share of the record whose mean a run without a steady window still reports
+LAST_WINDOW = 0.2
+
+
+def no_steady_reason(history: dict, *, tol: float = 0.02) -> tuple[str, dict | None]:
+    """Why :func:`steady_forces` found no steady window, and the last-window values.
+
+    Returns ``(reason, last)``: ``last`` is None when the history is too short or not finite,
+    else ``{"t_start", "t_end", "steady": False, name: mean, name + "_se", "Fc_drift_percent",
+    "Fc_half_gap_percent"}`` over the trailing :data:`LAST_WINDOW` of the record — marked
+    not steady: its line change and half-mean gap (per cent of the mean) are what failed the
+    drift test (allowance ``tol`` plus two standard errors)."""
+    t = np.asarray(history.get("time", ()), dtype=float)
+    if len(t) < MIN_ROWS:
+        return (f"the run stopped after {len(t)} history rows (a steady window is sought in "
+                f"{MIN_ROWS} or more)"), None
+    cols = [k for k in LOAD_COLUMNS if k in history]
+    fc = np.asarray(history["Fc"], dtype=float)
+    if not np.all(np.isfinite(fc)):
+        return "non-finite Fc in the history", None
+    ts = t[-1] - LAST_WINDOW * (t[-1] - t[0])
+    sel = t >= ts
+    if sel.sum() < 4:
+        return "too few rows in the last window", None
+    mean, line, line_se, gap, gap_se = drift(t[sel], fc[sel])
+    scale = 100.0 / abs(mean) if mean else float("nan")
+    last = {"t_start": float(ts), "t_end": float(t[-1]), "steady": False,
+            "Fc_drift_percent": line * scale, "Fc_half_gap_percent": gap * scale}
+    for k in cols:
+        f = np.asarray(history[k], dtype=float)[sel]
+        last[k] = float(np.mean(f))
+        last[f"{k}_se"] = batch_means_se(f)
+    reason = (f"Fc drifts: over the last {100 * LAST_WINDOW:.0f} % of the record its trend "
+              f"changes it by {line * scale:.1f} % and its half means differ by "
+              f"{gap * scale:.1f} % (allowed: {100 * tol:g} % plus two standard errors; no "
+              f"window of at least {100 * LAST_WINDOW:.0f} % of the record passes)")
+    return reason, last

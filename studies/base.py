@@ -53,6 +53,18 @@ def chip_pieces(summary: dict) -> str:
     return f"{n}" + ("" if f is None else f" ({100 * f:.2g} % failed)")
 
 
+def steady_value(summary: dict, key: str, scale: float = 1e-3):
+    """The steady value of ``key`` × ``scale``; without a steady window the mean of the last
+    window, marked, e.g. ``'312 (not steady: drift 12 %)'``; None without either."""
+    st = summary.get("steady")
+    if st and st.get(key) is not None:
+        return st[key] * scale
+    last = summary.get("last_window")
+    if last and last.get(key) is not None:
+        return f"{last[key] * scale:.4g} (not steady: drift {last['Fc_drift_percent']:.0f} %)"
+    return None
+
+
 CACHE = Path("runs") / "cache"
 REPORTS = Path("reports")
 

@@ -115,6 +115,11 @@ def cmd_run(args) -> int:
     summary = run_scene(s, args.method, out, resume=args.resume, progress=not args.quiet)
     st = summary.get("steady") or {}
     fc = f"Fc {st['Fc'] / 1e3:.4g} N/mm, Ft {st['Ft'] / 1e3:.4g} N/mm" if st else "no steady state"
+    last = summary.get("last_window")
+    if not st and last:
+        fc += (f" (last {100 * (last['t_end'] - last['t_start']) / max(summary['time'], 1e-300):.0f}"
+               f" % of travel, not steady: Fc {last['Fc'] / 1e3:.4g} N/mm, drift "
+               f"{last['Fc_drift_percent']:.1f} %)")
     print(f"{summary['status']}: {s.name} ({args.method}) in {summary['wall_time_s']:.1f} s, "
           f"{summary['steps']} steps; {fc}; results in {out}")
     return 0 if summary["status"] in ("complete", "distorted") else 1

@@ -17,7 +17,7 @@ from cutting import scene as sc
 from cutting import theory
 from cutting.chip import chip_measures, cleavage_lines, stagnation_area
 from studies import plots
-from studies.base import Study, chip_pieces, dissipation, level_scene
+from studies.base import Study, chip_pieces, dissipation, level_scene, steady_value
 from studies.frames import draw, last_frame
 from studies.runner import Case
 
@@ -89,8 +89,8 @@ class Fig3(Study):
             mh = th.get("merchant_hardening") or {}
             st = s.get("steady") or {}
             items.append((c, s, c.label))
-            rows.append([c.label, s.get("status"), st.get("Fc", math.nan) / 1e3,
-                         st.get("Ft", math.nan) / 1e3, mer["Fc"] / 1e3,
+            rows.append([c.label, s.get("status"), steady_value(s, "Fc"),
+                         steady_value(s, "Ft"), mer["Fc"] / 1e3,
                          mh["Fc"] / 1e3 if mh else None,
                          ls["Fc"] / 1e3 if ls else None, m["chip_thickness_ratio"], mer["r"],
                          ls["r"] if ls else None, m["shear_angle_deg"],
@@ -179,12 +179,11 @@ class Refinement(Study):
                 continue
             m = measure(c, root)
             tc, r = m["chip_thickness"], m["chip_thickness_ratio"]
-            st = s.get("steady") or {}
             items.append((c, s, c.label))
             rows.append([c.scene.resolution.cells_across_t0, s.get("n_particles"),
                          s.get("status"), tc / c.scene.t0 if tc else None, r,
                          m["shear_angle_deg"], m["stagnation_mm2"],
-                         st.get("Fc", math.nan) / 1e3, st.get("Ft", math.nan) / 1e3,
+                         steady_value(s, "Fc"), steady_value(s, "Ft"),
                          chip_pieces(s), dissipation(s), s.get("wall_time_s")])
             head[c.label] = {"r": r, "stagnation_mm2": m["stagnation_mm2"]}
         _image_grid(rep, f"{self.name}_refinement.png", f"{self.scene_name} at three "

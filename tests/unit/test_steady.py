@@ -8,6 +8,7 @@ has no steady window.
 import numpy as np
 import pytest
 
+from cutting import steady
 from cutting.steady import steady_state, steady_window
 
 
@@ -62,3 +63,23 @@ def test_steady_state_reports_se_beside_the_spread():
     n = int(np.sum(t >= out["t_start"]))
     assert out["Fc_se"] == pytest.approx(out["Fc_spread"] / np.sqrt(n), rel=0.3)
     assert "Flegal" in out["se_rule"]
+
+
+def test_no_steady_reason_and_marked_last_window():
+    """A ramp Fc = 100 + 50 t/T kN/m over 100 rows has no steady window. The reason names the
+    drift over the last 20 % of the record: the least-squares line changes Fc by
+    50·0.2/mean(last window) = 10/145 = 6.9 % and the half means of its 21 rows (t = 0.80 …
+    1.00; 10 and 11 rows, means at t = 0.845 and 0.95) differ by 50·0.105/145 = 3.6 %; the
+    last-window mean is 145 kN/m (the ramp's value at t = 0.9 T), marked not
+    steady. A history of 5 rows is too short, with that reason and no last window."""
+    t = np.linspace(0.0, 1.0, 101)
+    h = {"time": t, "Fc": 1e5 + 5e4 * t, "Ft": np.zeros_like(t), "M": np.zeros_like(t)}
+    assert steady.steady_forces(h) is None
+    reason, last = steady.no_steady_reason(h)
+    assert "drifts" in reason and last["steady"] is False
+    assert last["Fc"] == pytest.approx(1.45e5, rel=1e-12)
+    assert last["Fc_drift_percent"] == pytest.approx(100 * 1e4 / 1.45e5, rel=1e-9)
+    assert last["Fc_half_gap_percent"] == pytest.approx(100 * 5e4 * 0.105 / 1.45e5, rel=1e-9)
+    short = {k: v[:5] for k, v in h.items()}
+    reason, last = steady.no_steady_reason(short)
+    assert "5 history rows" in reason and last is None
