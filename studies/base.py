@@ -55,13 +55,15 @@ def chip_pieces(summary: dict) -> str:
 
 def steady_value(summary: dict, key: str, scale: float = 1e-3):
     """The steady value of ``key`` × ``scale``; without a steady window the mean of the last
-    window, marked, e.g. ``'312 (not steady: drift 12 %)'``; None without either."""
+    window, marked, e.g. ``'312 (last window, not steady: Fc drifts 12 %)'``; None without
+    either."""
     st = summary.get("steady")
     if st and st.get(key) is not None:
         return st[key] * scale
     last = summary.get("last_window")
     if last and last.get(key) is not None:
-        return f"{last[key] * scale:.4g} (not steady: drift {last['Fc_drift_percent']:.0f} %)"
+        return (f"{last[key] * scale:.4g} (last window, not steady: Fc drifts "
+                f"{last['Fc_drift_percent']:.0f} %)")
     return None
 
 
