@@ -7,10 +7,11 @@ A scene names its model in ``[separation]`` (shared) and may override it per met
   parameter of SAND97-1961 §2; FE element death everywhere is *erosion*: it deletes chip
   material as well as the parting layer). Kept for the report's Figs. 4 and 6.
 * ``cut_line`` — the criterion acts only on a prescribed locus about the cut line ``y = 0`` (the
-  report's "special layer" of the FE example): points whose *initial* height lies strictly
-  within ``band`` × the fine spacing of it. SPH: particles at ±s/2 with the default band = 1
-  (one spacing either side); FE: the parting row of cells centred on the cut line (their
-  centroids at y = 0; the rows beside it, at ±s, lie outside).
+  report's "special layer" of the FE example): the particles or cells whose initial extent
+  reaches the cut line — centre height |y| ≤ half its height — widened by ``band`` − 1 fine
+  spacings s. With the default band = 1, SPH: the particles at ±s/2 (one spacing either side
+  of the cut line; their squares of side s touch it); FE: the parting row of cells centred on
+  the cut line (the rows beside it do not reach it, whatever their height).
 * ``none`` — kinematic separation: no failure criterion at all; particles the tool wedges apart
   beyond the kernel support simply stop interacting (the ETH IWF SPH cutting codes work so).
   SPH only: an FE mesh cannot part without deleting cells or remeshing, so the FE method refuses
@@ -93,13 +94,17 @@ def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -
                          "'cut_line'", key=f"{key}.model", file=file)
 
 
-def locus(y0, spacing: float, sep: Separation) -> np.ndarray | None:
-    """Where the criterion may act, from initial heights ``y0`` (n,) [m] (cut line y = 0) and the
-    fine ``spacing``: None for everywhere, else a bool mask (all False for ``none``)."""
+def locus(y0, spacing: float, sep: Separation, half_height=None) -> np.ndarray | None:
+    """Where the criterion may act: None for everywhere, else a bool mask (all False for
+    ``none``). ``y0`` (n,) initial centre heights [m] (cut line y = 0), ``half_height`` (n,)
+    half the initial height of each particle or cell [m] (default: half the fine ``spacing``,
+    a particle of the fine lattice); on the locus: ``|y0| ≤ half_height + (band − 1) spacing``
+    (to 1e-9 spacing)."""
     where = sep.info.locus
     y0 = np.asarray(y0, dtype=float)
     if where == "everywhere":
         return None
     if where == "nowhere":
         return np.zeros(y0.shape, dtype=bool)
-    return np.abs(y0) < sep.band * spacing * (1.0 - 1e-9)
+    half = 0.5 * spacing if half_height is None else np.asarray(half_height, dtype=float)
+    return np.abs(y0) <= half + (sep.band - 1.0) * spacing + 1e-9 * spacing

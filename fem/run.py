@@ -90,8 +90,9 @@ def build(scene):
     if scene.tool.elastic:
         rows.append(material_row(scene.tool.material, plastic=False))
     mat_id = np.where(body == fmesh.TOOL, 1, 0)
-    centroid_y = msh.geometry.x[np.asarray(msh.geometry.dofmaps[0])][:, :, 1].mean(axis=1)
-    crit = locus(centroid_y, scene.fine_spacing, scene.separation_for("fem"))
+    ys = msh.geometry.x[np.asarray(msh.geometry.dofmaps[0])][:, :, 1]
+    crit = locus(ys.mean(axis=1), scene.fine_spacing, scene.separation_for("fem"),
+                 half_height=0.5 * (ys.max(axis=1) - ys.min(axis=1)))
     if crit is not None:
         crit &= body == fmesh.WORKPIECE
     model = ExplicitModel(msh, mat_id, rows, fx, cfl=scene.fem.cfl,

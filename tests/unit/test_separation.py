@@ -4,8 +4,9 @@ stress update acting only on the locus.
 Problems:
 
 1. Locus on the SPH lattice of spacing s (rows at y = ±s/2, ±3s/2, …): with band 1 the rows at
-   ±s/2 are in, ±3s/2 out; FE cell centroids of the parting row (y = 0) in, the rows beside it
-   (y = ±s) out; band 2 takes ±3s/2 too. ``material`` → None (everywhere); ``none`` → empty.
+   ±s/2 (their squares touch the cut line) are in, ±3s/2 out, band 2 takes ±3s/2 too; FE: the
+   parting row (centroid 0, height s) in, the rows beside it (centroid 0.9375 s, height
+   0.875 s; centroid −s, height s) out with band 1 and in with band 2. ``material`` → None (everywhere); ``none`` → empty.
 2. Scene: the model of a scene without the table is ``material``; ``[fem.separation]``
    overrides for FE only; ``none``
    with a failure criterion on is one SceneError naming ``separation.model``; the FE method refuses
@@ -35,9 +36,14 @@ def test_locus_rows():
                                   [True, True, False, False, False])
     np.testing.assert_array_equal(locus(y, s, Separation(model="cut_line", band=2.0)),
                                   [True, True, True, True, False])
-    yc = np.array([0.0, 1.0, -1.0]) * s  # FE: parting row and its neighbours
-    np.testing.assert_array_equal(locus(yc, s, Separation(model="cut_line")),
+    # FE: the parting row (height s, centroid 0) and its neighbours, of height 0.875 s above
+    # (centroid 0.9375 s: inside one spacing, but it does not reach the cut line) and s below
+    yc = np.array([0.0, 0.9375, -1.0]) * s
+    half = np.array([0.5, 0.4375, 0.5]) * s
+    np.testing.assert_array_equal(locus(yc, s, Separation(model="cut_line"), half),
                                   [True, False, False])
+    np.testing.assert_array_equal(locus(yc, s, Separation(model="cut_line", band=2.0), half),
+                                  [True, True, True])
     assert not locus(y, s, Separation(model="none")).any()
     assert set(MODELS) == {"material", "cut_line", "none"}
     assert Separation().model == "material"  # a scene without [separation]
