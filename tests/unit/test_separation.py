@@ -6,7 +6,8 @@ Problems:
 1. Locus on the SPH lattice of spacing s (rows at y = ±s/2, ±3s/2, …): with band 1 the rows at
    ±s/2 (their squares touch the cut line) are in, ±3s/2 out, band 2 takes ±3s/2 too; FE: the
    parting row (centroid 0, height s) in, the rows beside it (centroid 0.9375 s, height
-   0.875 s; centroid −s, height s) out with band 1 and in with band 2. ``material`` → None (everywhere); ``none`` → empty.
+   0.875 s; centroid −s, height s) out with band 1 and in with band 2. ``material`` → None
+   (everywhere); ``none`` → empty.
 2. Scene: the model of a scene without the table is ``material``; ``[fem.separation]``
    overrides for FE only; ``none``
    with a failure criterion on is one SceneError naming ``separation.model``; the FE method refuses
