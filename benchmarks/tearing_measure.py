@@ -35,22 +35,19 @@ from cutting import scene as sc
 from cutting.driver import read_checkpoint
 from cutting.laws import M_A, M_EL, M_N, M_SY, flow_stress, von_mises
 from sph.builder import build
-from sph.smoothing_kernel import w_cubic
+from sph.tearing import smoothed_stress
 
 
-def kernel_mean(sim, field, use):
-    """Shepard kernel mean of ``field`` (n,) over neighbours with ``use`` and the particle."""
-    out = np.array(field, dtype=float)
-    nl = sim.nl
+def kernel_mean_pressure(sim, failed, use):
+    """σm of the Shepard kernel mean stress at the particles ``use`` — the mean the tearing
+    criterion reads (:func:`sph.tearing.smoothed_stress`, over i and its same-body, non-failed
+    neighbours); the particle's own σm elsewhere."""
+    sm = sim.sig[:, :3].sum(1) / 3.0
+    nl, f8 = sim.nl, failed.astype(np.uint8)
     for i in np.flatnonzero(use):
-        js = nl.nbr[i, :nl.nn[i]]
-        js = js[use[js]]
-        r = np.hypot(*(sim.x[i] - sim.x[js]).T)
-        hij = 0.5 * (sim.h[i] + sim.h[js])
-        w = np.array([w_cubic(a, b) for a, b in zip(r, hij, strict=True)]) * sim.vol[js]
-        w0 = w_cubic(0.0, sim.h[i]) * sim.vol[i]
-        out[i] = (w0 * field[i] + w @ field[js]) / (w0 + w.sum())
-    return out
+        sxx, syy, szz, _ = smoothed_stress(i, sim.x, sim.h, sim.vol, sim.sig, nl.nbr, nl.nn, f8)
+        sm[i] = (sxx + syy + szz) / 3.0
+    return sm
 
 
 def measure(folder: Path) -> dict:
@@ -74,7 +71,7 @@ def measure(folder: Path) -> dict:
                    for e, m in zip(sim.eqps, sim.mat_id, strict=True)])
     q = np.array([von_mises(*row) for row in sig])
     plastic = work & ~failed & (sim.eqps > 0) & (q >= 0.95 * sf)
-    mean = kernel_mean(sim, sm, work & ~failed)
+    mean = kernel_mean_pressure(sim, failed, work & ~failed)
     d = (sm - mean) / np.where(sf > 0, sf, 1.0)
     rms = float(np.sqrt(np.mean(d[plastic] ** 2))) if plastic.any() else None
     a, b = [], []
