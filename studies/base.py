@@ -34,6 +34,11 @@ DISSIPATION_NAMES = {"artificial_viscosity": "AV", "conservative_smoothing": "CS
                      "bulk_viscosity": "bulk visc."}
 
 
+def percent(share):
+    """A share as a percentage, None when the run has none (the tables leave it blank)."""
+    return None if share is None else 100.0 * float(share)
+
+
 def dissipation(summary: dict) -> str:
     """The share of the input work each numerical term dissipated, e.g. ``AV 12 %, CS 2.1 %``
     (from ``work_shares`` of a run's summary; '—' when it has none)."""

@@ -18,7 +18,7 @@ import numpy as np
 
 from cutting import results
 from studies import plots
-from studies.base import Study, dissipation, level_scene
+from studies.base import Study, dissipation, level_scene, percent
 from studies.frames import draw, last_frame, triangle_quality
 from studies.runner import Case
 
@@ -68,14 +68,14 @@ class Fig2(Study):
             st = s.get("steady") or {}
             rows.append([c.label, s.get("status"), st.get("Fc", np.nan) / 1e3,
                          st.get("Ft", np.nan) / 1e3, 100 * s.get("mass_lost_fraction", 0.0),
-                         _pct(s.get("chip_deleted_share")), s.get("chip_components", "—"),
-                         _pct(s.get("chip_largest_share")), _pct(s.get("failed_in_chip_share")),
+                         percent(s.get("chip_deleted_share")), s.get("chip_components", "—"),
+                         percent(s.get("chip_largest_share")), percent(s.get("failed_in_chip_share")),
                          s.get("failed_layers", "—"), s.get("dead_cells", "—"),
                          s.get("orphan_nodes", "—"), qmin, dissipation(s),
                          s.get("n_cells", s.get("n_particles")), s.get("wall_time_s")])
             head[c.label] = {"status": s.get("status"),
                              "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0),
-                             "chip_deleted_percent": _pct(s.get("chip_deleted_share")),
+                             "chip_deleted_percent": percent(s.get("chip_deleted_share")),
                              "chip_components": s.get("chip_components")}
         if art is not None:
             fig.colorbar(art, ax=list(axes.flat), label="equivalent plastic strain ε̄p",
@@ -107,8 +107,3 @@ class Fig2(Study):
                           "particles. Quality: 4√3A/Σl², 1 = equilateral, ≤ 0 inverted; FE "
                           "quads are drawn as two triangles.")
         return head
-
-
-def _pct(x):
-    """A share as a percentage, or '—' when the run has none."""
-    return "—" if x is None else 100.0 * float(x)

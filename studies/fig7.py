@@ -19,7 +19,7 @@ import numpy as np
 
 from cutting.units import LBF_PER_IN
 from studies import plots
-from studies.base import Study, chip_pieces, dissipation, level_scene
+from studies.base import Study, chip_pieces, dissipation, level_scene, percent
 from studies.convergence import noise_pairs, richardson
 from studies.runner import Case
 
@@ -114,10 +114,6 @@ def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
     return True, "fitted (erosion in the asymptotic range)"
 
 
-def _pct(x):
-    return None if x is None else 100.0 * float(x)
-
-
 def _se(v, scale):
     return None if v is None else v * scale
 
@@ -210,7 +206,7 @@ class Fig7(Study):
 
         lbf = [[c.method, c.scene.resolution.cells_across_t0, lb(s, "Fc"), lb(s, "Fc_se"),
                 lb(s, "Ft"), lb(s, "Ft_se"), s.get("status"), chip_pieces(s),
-                _pct(s.get("chip_deleted_share")), dissipation(s), s.get("wall_time_s")]
+                percent(s.get("chip_deleted_share")), dissipation(s), s.get("wall_time_s")]
                for c, s in sorted(
                     done.items(), key=lambda kv: (kv[0].method,
                                                   kv[0].scene.resolution.cells_across_t0))]
