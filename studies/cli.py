@@ -7,7 +7,7 @@
     cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume]
                                          simulate a scene; writes a result folder
     cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
-    cutbench study NAME --level quick|full [--jobs N]
+    cutbench study NAME --level quick|full [--jobs N] [--executor local|dask [--scheduler ADDR]]
                                          run a study's missing cases and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index)
     cutbench demo                        validate and summarise every built-in scene
@@ -183,6 +183,17 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _executor(args):
+    """The executor factory of ``--executor`` (see :mod:`studies.executors`)."""
+    import contextlib
+
+    from studies.executors import executor
+
+    if args.report_only:  # nothing runs: no cluster to start
+        return contextlib.nullcontext(None)
+    return executor(args.executor, jobs=args.jobs, scheduler=args.scheduler, cache=args.cache)
+
+
 def cmd_study(args) -> int:
     from studies.base import report_study, run_study
     from studies.registry import studies
@@ -195,7 +206,9 @@ def cmd_study(args) -> int:
     if args.report_only:
         head = report_study(st, args.level, root=args.cache, reports=args.reports)
     else:
-        head = run_study(st, args.level, jobs=args.jobs, root=args.cache, reports=args.reports)
+        with _executor(args) as factory:
+            head = run_study(st, args.level, jobs=args.jobs, root=args.cache,
+                             reports=args.reports, executor=factory)
     print(f"{st.name}: report in {args.reports}/{st.name}/README.md  {head}")
     return 0
 
@@ -203,8 +216,9 @@ def cmd_study(args) -> int:
 def cmd_report(args) -> int:
     from studies.report import build_all
 
-    build_all(args.level, jobs=args.jobs, root=args.cache, reports=args.reports,
-              report_only=args.report_only)
+    with _executor(args) as factory:
+        build_all(args.level, jobs=args.jobs, root=args.cache, reports=args.reports,
+                  report_only=args.report_only, executor=factory)
     return 0
 
 
@@ -279,6 +293,11 @@ def build_parser() -> argparse.ArgumentParser:
                                         "effect_cost, theory")
         q.add_argument("--level", choices=("quick", "full"), default="quick")
         q.add_argument("--jobs", type=int, default=1, help="cases run in parallel")
+        q.add_argument("--executor", choices=("local", "dask"), default="local",
+                       help="local process pool (default) or Dask distributed")
+        q.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler (tcp://host:port); without it --executor "
+                            "dask starts a LocalCluster of --jobs workers")
         q.add_argument("--cache", default="runs/cache", help="result cache (default runs/cache)")
         q.add_argument("--reports", default="reports", help="report folder (default reports)")
         q.add_argument("--report-only", action="store_true",

@@ -12,14 +12,15 @@ from studies.registry import studies
 
 
 def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports",
-              report_only: bool = False) -> dict:
+              report_only: bool = False, executor=None) -> dict:
     reg = studies()
     heads = {}
     t0 = time.perf_counter()
     for k, (name, st) in enumerate(reg.items()):
         print(f"[report {k + 1}/{len(reg)}] {name}: {st.title}", file=sys.stderr, flush=True)
         heads[name] = (report_study(st, level, root=root, reports=reports) if report_only
-                       else run_study(st, level, jobs=jobs, root=root, reports=reports))
+                       else run_study(st, level, jobs=jobs, root=root, reports=reports,
+                                  executor=executor))
     lines = ["# cutbench reports", "",
              f"Level **{level}**; this build took {time.perf_counter() - t0:.0f} s (cases already "
              "in the cache are read, not rerun) with "

@@ -2,6 +2,7 @@
 a checkpoint after every step, a line in ``calls.log`` per call, a valid summary at the end."""
 
 import json
+import os
 import time
 from pathlib import Path
 
@@ -17,6 +18,7 @@ def run(scene, method, out, *, resume=False, progress=False):
     start = json.loads(ck.read_text())["step"] if (resume and ck.exists()) else 0
     with open(out / "calls.log", "a") as f:
         f.write(f"start resume={resume} from={start}\n")
+    (out / "pid").write_text(str(os.getpid()))  # the process running it (worker-kill tests)
     n = scene.outputs.frames
     for k in range(start, n):
         time.sleep(STEP_S)
