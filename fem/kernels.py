@@ -55,6 +55,7 @@ from .records import (  # noqa: F401  (re-exported)  # noqa: F401
     Points,
     record,
 )
+from .timestep import critical_step
 
 
 @njit(cache=True)
@@ -242,10 +243,7 @@ def update_stress(cells, pts, par, acc):
             sv = rho0 * le * th * (b1 * cw + b2 * b2 * le * max(-th, 0.0))
             w_visc += sv * th * vol * dt
         # the CFL step of this cell for the next step (PRONTO's critical step with viscosity)
-        dtc = ell[c] / cw
-        if b1 > 0.0 or b2 > 0.0:
-            xi = b1 + b2 * b2 * ell[c] * max(-th, 0.0) / cw
-            dtc *= math.sqrt(1.0 + xi * xi) - xi
+        dtc = critical_step(ell[c], cw, b1, b2, th)
         if dtc < dt_min:
             dt_min = dtc
         for q in range(nq):

@@ -21,8 +21,6 @@ completed with ``scatter_reverse``, reductions over owned entries. Only serial r
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
 
@@ -38,6 +36,7 @@ from .contact import Contact
 from .effects import TABLE
 from .forms import QUADRATURE_DEGREE, ForceForms  # noqa: F401  (re-exported)
 from .records import Distortion, Energies
+from .timestep import combine_steps, contact_step
 
 
 class ExplicitModel:
@@ -196,10 +195,7 @@ class ExplicitModel:
         # and contact limits combine as 1/Δt² = 1/Δt_e² + 1/Δt_c² (masses change only here)
         m = self.mass[c.candidates]
         m = m[m > 0.0]
-        if len(m) and c.stiffness > 0.0:
-            self._dt_contact = self.cfl * 2.0 * math.sqrt(float(m.min()) / c.stiffness)
-        else:
-            self._dt_contact = np.inf
+        self._dt_contact = contact_step(self.cfl, float(m.min()) if len(m) else 0.0, c.stiffness)
         if c.kind == "deformable":
             c.segments = self.boundary_segments(live)
         self.loads_pts = np.zeros((len(c.candidates), 2))
@@ -235,9 +231,7 @@ class ExplicitModel:
         with the contact-spring limit."""
         dt = self.cfl * float(self.acc[0].dt_min)
         dt = float(self.comm.allreduce(dt, op=MPI.MIN)) if self.comm.size > 1 else dt
-        if self._dt_contact < np.inf:
-            dt = 1.0 / math.sqrt(1.0 / dt ** 2 + 1.0 / self._dt_contact ** 2)
-        return dt
+        return combine_steps(dt, self._dt_contact)
 
     def initialise(self) -> None:
         """Forces and accelerations at t = 0 (call once after the set-up)."""

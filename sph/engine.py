@@ -78,6 +78,13 @@ class Body:
         self.load = np.zeros(n, bool) if self.load is None else np.asarray(self.load, bool)
 
 
+def cfl_step(cfl: float, h, c, vmax: float) -> float:
+    """The SPH stable step ``CFL · min h / (c + |v|max)`` [s] over smoothing lengths ``h`` [m]
+    and wave speeds ``c`` [m/s] (arrays of one shape), ``vmax`` [m/s] the fastest particle:
+    the engine's rule (:meth:`Simulation.stable_dt`) and the run-size estimate's."""
+    return cfl * float(np.min(np.asarray(h, float) / (np.asarray(c, float) + vmax)))
+
+
 def auto_threads(n: int) -> int:
     """Threads for n particles: all numba threads (capped by ``CUTBENCH_THREADS``), but no more
     than one per 8000 particles — below that a parallel region costs more than it saves."""
@@ -173,8 +180,8 @@ class Simulation:
         self._dt_prev = None
 
     def stable_dt(self, vmax: float) -> float:
-        """CFL step over all bodies: CFL · min h / (c + |v|max)."""
-        return self.cfl * float(np.min(self._hc[:, 0] / (self._hc[:, 1] + vmax)))
+        """CFL step over all bodies (:func:`cfl_step`)."""
+        return cfl_step(self.cfl, self._hc[:, 0], self._hc[:, 1], vmax)
 
     # -- the step -------------------------------------------------------------------------------
     def _compute_forces(self, dt, first=False):
