@@ -47,6 +47,7 @@ from cutting.separation import locus
 
 from . import mesh as fmesh
 from .model import Contact, ExplicitModel
+from .timestep import estimated_dt  # noqa: F401  (the engine's step estimate, studies.run)
 
 #: the run ends 'distorted' when the stable step falls below this fraction of the first one
 DT_COLLAPSE = 1e-4

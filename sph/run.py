@@ -25,6 +25,7 @@ from cutting.driver import drive
 from cutting.results import load_readings, tool_loads
 
 from .builder import build, chip_measures
+from .engine import cfl_step
 
 #: a run is stopped as unstable when a particle moves faster than this multiple of V
 SPEED_LIMIT = 20.0
@@ -116,6 +117,20 @@ class SPHEngine:
         if finite:
             out.update(chip_measures(sim, self.scene))
         return out
+
+
+def estimated_dt(scene) -> float:
+    """The first step [s] of an SPH run of ``scene`` by the engine's rule
+    (:func:`sph.engine.cfl_step`), without building it: the fine-zone smoothing length
+    ``h_over_dx · s`` (the tool's lattice has the same spacing), the wave speeds of the
+    workpiece and (elastic) tool materials, divided by √f under mass scaling
+    (:mod:`sph.effects`), and every workpiece particle starting at the cutting speed."""
+    eff = scene.effects_for("sph")
+    f = float(eff["mass_scaling"]["factor"]) if "mass_scaling" in eff else 1.0
+    mats = [scene.material] + ([scene.tool.material] if "elastic_tool" in eff else [])
+    c = [m.wave_speed / math.sqrt(f) for m in mats]
+    h = [scene.sph.h_over_dx * scene.fine_spacing] * len(c)
+    return cfl_step(scene.sph.cfl, h, c, scene.process.cutting_speed)
 
 
 def run(scene, out, *, resume: bool = False, progress: bool = True,

@@ -7,7 +7,8 @@ return its summary. Each engine module exposes::
     run(scene: cutting.Scene, out: pathlib.Path, *, resume: bool = False,
         progress: bool = True) -> dict        # the summary written to out/summary.json
 
-Both are adapters over the one run driver, :func:`cutting.driver.drive`.
+Both are adapters over the one run driver, :func:`cutting.driver.drive`, and each offers
+``estimated_dt(scene)``, its first stable step by its own rule, for :func:`estimate`.
 """
 
 from __future__ import annotations
@@ -42,3 +43,11 @@ def run_scene(scene, method: str, out=None, *, resume: bool = False, progress: b
     scene.check_method(method)
     out = Path(out) if out is not None else default_out(scene, method)
     return engine(method).run(scene, out, resume=resume, progress=progress)
+
+
+def estimate(scene, method: str):
+    """The run's size and time before it starts (:func:`cutting.estimate.estimate`), its step by
+    the engine's own rule (``estimated_dt`` of the engine module)."""
+    from cutting.estimate import estimate as estimate_run
+
+    return estimate_run(scene, method, engine(method).estimated_dt(scene))
