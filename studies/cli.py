@@ -4,8 +4,12 @@
     cutbench validate PATH|NAME [...]    check scene files; exit 2 with one message if bad
     cutbench show PATH|NAME              the resolved scene in SI, with derived quantities
     cutbench effects                     the effects a scene can ask for, and which engines have them
-    cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume]
-                                         simulate a scene; writes a result folder
+    cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume] [--force]
+                                         simulate a scene; writes a result folder. Prints the
+                                         estimate (memory, steps, wall time) first and refuses
+                                         (exit 2) a run whose memory estimate exceeds the
+                                         available memory, naming the largest resolution that
+                                         fits; --force runs it anyway
     cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
     cutbench study NAME --level quick|full [--jobs N]
                                          run a study's missing cases and write reports/NAME/
@@ -104,7 +108,8 @@ def cmd_show(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from studies.run import default_out, run_scene
+    from cutting.estimate import check as check_fits
+    from studies.run import default_out, estimate, run_scene
 
     overrides = list(args.set or ())
     if args.resolution is not None:
@@ -112,6 +117,9 @@ def cmd_run(args) -> int:
     s = sc.load(args.scene, overrides=overrides)
     s.check_method(args.method)
     out = args.out or default_out(s, args.method)
+    est = estimate(s, args.method)
+    print(f"estimate: {est.describe()}", flush=True)
+    check_fits(s, args.method, est, force=args.force)
     summary = run_scene(s, args.method, out, resume=args.resume, progress=not args.quiet)
     st = summary.get("steady") or {}
     fc = f"Fc {st['Fc'] / 1e3:.4g} N/mm, Ft {st['Ft'] / 1e3:.4g} N/mm" if st else "no steady state"
@@ -265,6 +273,8 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--set", action="append", metavar="KEY.PATH=VALUE", help="override a scene value")
     q.add_argument("--resume", action="store_true", help="continue a killed run from its checkpoint")
     q.add_argument("--quiet", action="store_true", help="no progress line")
+    q.add_argument("--force", action="store_true",
+                   help="run even when the memory estimate exceeds the available memory")
     q.set_defaults(fn=cmd_run)
     q = sub.add_parser("plot", help="PNG of a run's last frame and force history")
     q.add_argument("run", help="result folder of `cutbench run`")

@@ -8,6 +8,9 @@ A case that was interrupted — the study killed, even by SIGKILL — is resumed
 checkpoint in its folder. Each running case holds an ``flock`` on ``<folder>/.lock`` (released
 by the kernel when its process dies), so a restarted study never runs a case twice at once.
 
+A case whose memory estimate (:mod:`cutting.estimate`) exceeds its share of the available
+memory (one ``jobs``-th) is not run: its summary is ``{"status": "refused", "error": ...}``.
+
 The executor is injectable (``executor=`` any ``concurrent.futures.Executor`` factory), so a
 cluster executor (``mpi4py.futures.MPIPoolExecutor``, Dask's ``Client.get_executor()``) can
 replace the default local process pool.
@@ -142,6 +145,7 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
             prog.cached += 1
         else:
             todo.append(c)
+    todo = _refuse_unfitting(todo, out, jobs, prog)
     prog.show("starting" if todo else "all cached")
     if not todo:
         return out
@@ -173,6 +177,29 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
                       + (f" in {summ['wall_time_s']:.0f} s" if "wall_time_s" in summ else "")
                       + (f" — {summ['error']}" if summ.get("error") else ""))
     return out
+
+
+def _refuse_unfitting(todo: list[Case], out: dict, jobs: int, prog: StudyProgress) -> list[Case]:
+    """The cases of ``todo`` whose memory estimate fits one ``jobs``-th of the available
+    memory (:func:`cutting.estimate.check`, the check of ``cutbench run``); each other case gets
+    the summary ``{"status": "refused", "error": <the reason>}`` in ``out`` and is not run."""
+    from cutting import estimate as fit
+    from cutting.errors import SceneError
+    from studies.run import estimate
+
+    avail = fit.available_memory() / max(jobs, 1)
+    share = f" to each of {jobs} parallel cases" if jobs > 1 else ""
+    keep = []
+    for c in todo:
+        try:
+            fit.check(c.scene, c.method, estimate(c.scene, c.method), available=avail,
+                      share=share)
+            keep.append(c)
+        except SceneError as exc:
+            out[c] = {"status": "refused", "error": str(exc)}
+            prog.done += 1
+            prog.show(f"{c.scene.name} ({c.method}): refused — {exc}")
+    return keep
 
 
 def run_one(scene, method, out, *, resume=False, progress=False) -> dict:

@@ -1,0 +1,71 @@
+"""`cutbench run` before it allocates: the estimate printed at the start, the refusal of a run
+that cannot fit (exit 2, one line, nothing written), --force."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cutting import estimate as est
+from cutting import scene as sc
+from studies import cli
+from studies.run import estimate
+
+#: a short cut: 0.002 in of travel at 4 across t0 (about 1300 SPH steps)
+SHORT = ["--resolution", "4", "--set", "process.travel=0.002 in", "--set", "outputs.frames=2",
+         "--set", "outputs.history_samples=10"]
+
+
+def console(*args, cwd):
+    """The installed console script `cutbench` (``python -m studies.cli`` where the venv has
+    none)."""
+    exe = Path(sys.executable).with_name("cutbench")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "studies.cli"]
+    return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd)
+
+
+@pytest.mark.parametrize("method", ["sph", "fem"])
+def test_run_that_cannot_fit_is_refused_in_one_line(tmp_path, method):
+    r = console("run", "baseline", "--method", method, "--resolution", "4096", cwd=tmp_path)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "resolution.cells_across_t0" in lines[0] and "baseline" in lines[0]
+    best = est.largest_fitting(sc.load("baseline"), method, est.available_memory())
+    assert "the largest resolution that fits is" in lines[0] and "--force" in lines[0]
+    assert best is not None and best < 4096
+    assert r.stdout.startswith("estimate: ") and "GiB" in r.stdout and "steps" in r.stdout
+    assert list(tmp_path.iterdir()) == []  # no result folder, nothing written
+
+
+def test_force_runs_what_the_check_refuses(tmp_path, monkeypatch, capsys):
+    """With the available memory taken as 1 MiB even the smallest run is refused; --force runs
+    it (a small real run, so nothing large is allocated)."""
+    monkeypatch.setattr(est, "available_memory", lambda: 1024 ** 2)
+    out = tmp_path / "run"
+    args = ["run", "baseline", "--method", "sph", *SHORT, "--out", str(out), "--quiet"]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err
+    assert "1.0 MiB is available" in err
+    assert "no resolution of this scene fits" in err
+    assert not out.exists()
+    assert cli.main([*args, "--force"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("estimate: ") and "complete" in text
+    assert json.loads((out / "summary.json").read_text())["status"] == "complete"
+
+
+def test_memory_estimate_within_25_percent_of_a_real_run(tmp_path):
+    """A small real run through the console script (its own process): the summary's peak RSS
+    against the estimate's memory for that scene, within ±25 %."""
+    r = console("run", "baseline", "--method", "sph", *SHORT, "--out", "run", "--quiet",
+                cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    peak = json.loads((tmp_path / "run" / "summary.json").read_text())["peak_rss_mb"]
+    s = sc.load("baseline", ["resolution.cells_across_t0=4", "process.travel=0.002 in"])
+    assert estimate(s, "sph").memory / 1024 ** 2 == pytest.approx(peak, rel=0.25)
+    shutil.rmtree(tmp_path / "run")
