@@ -170,10 +170,12 @@ def largest_fitting(scene, method: str, available: float) -> int | None:
 
 
 def check(scene, method: str, est: Estimate, *, force: bool = False,
-          available: float | None = None, share: str = "") -> None:
+          available: float | None = None, share: str = "",
+          override: str = "--force runs it anyway") -> None:
     """Refuse (:class:`SceneError` on the resolution key) a run whose memory estimate exceeds
     ``available`` (default :func:`available_memory`) unless ``force``; ``share`` says what part
-    of the machine's memory ``available`` is (e.g. one of several parallel cases)."""
+    of the machine's memory ``available`` is (e.g. one of several parallel cases), ``override``
+    how to run it all the same."""
     avail = float(available_memory() if available is None else available)
     if force or est.memory <= avail:
         return
@@ -182,5 +184,5 @@ def check(scene, method: str, est: Estimate, *, force: bool = False,
             else "no resolution of this scene fits")
     raise SceneError(f"{method} run needs an estimated {size_text(est.memory)} "
                      f"({est.n:,} {UNIT[method]} at {est.resolution} across t0) but "
-                     f"{size_text(avail)} is available{share}; {hint}; --force runs it anyway",
+                     f"{size_text(avail)} is available{share}; {hint}; {override}",
                      key=RESOLUTION_KEY, file=scene.source or scene.name)

@@ -193,7 +193,7 @@ def _refuse_unfitting(todo: list[Case], out: dict, jobs: int, prog: StudyProgres
     for c in todo:
         try:
             fit.check(c.scene, c.method, estimate(c.scene, c.method), available=avail,
-                      share=share)
+                      share=share, override="`cutbench run --force` runs it outside the study")
             keep.append(c)
         except SceneError as exc:
             out[c] = {"status": "refused", "error": str(exc)}

@@ -139,4 +139,18 @@ def test_study_cases_that_cannot_fit_are_refused_not_run(tmp_path):
     out = run_cases([case], tmp_path, stream=io.StringIO())
     assert out[case]["status"] == "refused"
     assert "largest resolution that fits" in out[case]["error"]
+    assert "cutbench run --force" in out[case]["error"]
     assert not case.folder(tmp_path).exists()
+
+
+def test_parallel_study_cases_share_the_memory(tmp_path, monkeypatch):
+    """With --jobs 2 each case may use half the available memory: a case needing m with 1.5 m
+    available is refused, its message naming the share."""
+    from studies.runner import Case, run_cases
+
+    case = Case(sc.load("baseline").with_resolution(4), "sph")
+    m = estimate(case.scene, "sph").memory
+    monkeypatch.setattr(est, "available_memory", lambda: 1.5 * m)
+    out = run_cases([case], tmp_path, jobs=2, stream=io.StringIO())
+    assert out[case]["status"] == "refused"
+    assert "to each of 2 parallel cases" in out[case]["error"]
