@@ -7,7 +7,8 @@ per-engine effect tables (:mod:`cutting.effect_table`), scenes (:mod:`cutting.sc
 :mod:`cutting.scene_io`, written by :mod:`cutting.scene_toml`), chip measurements
 (:mod:`cutting.chip`), the result format (:mod:`cutting.results`), steady-state detection
 (:mod:`cutting.steady`), the one run driver both engines' ``run`` adapt to
-(:mod:`cutting.driver`) and closed-form cutting theories (:mod:`cutting.theory`). Imports
+(:mod:`cutting.driver`), the run-size estimate and its memory check (:mod:`cutting.estimate`)
+and closed-form cutting theories (:mod:`cutting.theory`). Imports
 neither dolfinx nor the engines.
 """
 
