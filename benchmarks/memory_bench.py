@@ -4,7 +4,7 @@
 For each method and resolution (default: the baseline at 10, 20 and 40 cells across t0) one
 fresh process runs the real driver (:func:`cutting.driver.drive`: build, the t = 0 history
 row and frame, ``--steps`` steps) into a temporary folder, then times ``--steps`` more steps,
-and reports its peak resident memory (``resource.getrusage`` ``ru_maxrss``), the particle or
+and reports its peak resident memory (:func:`cutting.results.peak_rss_mb`, ``VmHWM``), the particle or
 cell count, the first stable step and the rate. The parent fits ``peak RSS = floor + bytes per
 unit × count`` (least squares) and compares the counts and the first step with
 :mod:`cutting.estimate`'s. Set ``NUMBA_NUM_THREADS=1`` for the one-thread rate the estimate
@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -32,6 +31,7 @@ def child(method: str, resolution: int, steps: int, scene_name: str) -> dict:
     from cutting import estimate as est
     from cutting import scene as sc
     from cutting.driver import drive
+    from cutting.results import peak_rss_mb
 
     scene = sc.load(scene_name).with_resolution(resolution)
     if method == "sph":
@@ -63,7 +63,7 @@ def child(method: str, resolution: int, steps: int, scene_name: str) -> dict:
     c = est.counts(scene, method)
     return {"method": method, "resolution": resolution, "n": n, "n_tool": n_tool,
             "est_workpiece": c["workpiece"], "est_tool": c["tool"],
-            "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "peak_rss_mib": peak_rss_mb(),
             "dt0": held["dt0"], "dt_rule": estimated_dt(scene),
             "rate": n * steps / wall, "threads": int(os.environ.get("NUMBA_NUM_THREADS", "0"))}
 

@@ -131,7 +131,17 @@ def load_readings(elastic_tool: bool) -> dict[str, str]:
 
 
 def peak_rss_mb() -> float:
-    """Peak resident set size of this process [MiB] (Linux ru_maxrss is in KiB)."""
+    """Peak resident set size of this process [MiB]: ``VmHWM`` of /proc/self/status, the
+    high-water mark of this program's own memory. Not ``ru_maxrss`` where that can be had:
+    Linux carries ``ru_maxrss`` across ``exec``, so a run started by a larger process (a study
+    runner, pytest) would report its parent's size (fallback elsewhere, in KiB)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 

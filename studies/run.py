@@ -45,9 +45,17 @@ def run_scene(scene, method: str, out=None, *, resume: bool = False, progress: b
     return engine(method).run(scene, out, resume=resume, progress=progress)
 
 
+#: where each engine's ``estimated_dt(scene)`` is (modules without dolfinx: a study runner
+#: estimating its cases stays small, and so do the workers it starts)
+STEP_RULES = {"sph": "sph.run", "fem": "fem.timestep"}
+
+
 def estimate(scene, method: str):
     """The run's size and time before it starts (:func:`cutting.estimate.estimate`), its step by
-    the engine's own rule (``estimated_dt`` of the engine module)."""
+    the engine's own rule (``estimated_dt`` of :data:`STEP_RULES`)."""
     from cutting.estimate import estimate as estimate_run
 
-    return estimate_run(scene, method, engine(method).estimated_dt(scene))
+    if method not in STEP_RULES:
+        engine(method)  # raises the unknown-method error
+    rule = importlib.import_module(STEP_RULES[method]).estimated_dt
+    return estimate_run(scene, method, rule(scene))
