@@ -53,6 +53,9 @@ RESOLUTION_MAX = 4096  # the spec's bound of resolution.cells_across_t0
 #   0.670 (mean 0.668)
 #   count / area estimate at 40 across t0: SPH workpiece 1.000, tool 0.999; FE workpiece
 #   1.129, tool 0.257 (FE mesh alone at 16, 24, 64: 1.136, 1.157, 1.140 and 0.269, 0.268, 0.262)
+#   (peak RSS then read as ru_maxrss of a child of a small parent; rerun the same day with
+#   VmHWM, cutting.results.peak_rss_mb: SPH 208.2 MiB + 0.916 KiB, FE 305.5 MiB + 2.136 KiB,
+#   rates SPH 3.77e5, FE 5.58e5 at 64 — the constants below are the first run's)
 #: (floor [bytes], bytes per particle or cell) of the peak resident memory
 MEMORY = {"sph": (208.2 * 1024**2, 0.919 * 1024), "fem": (307.4 * 1024**2, 2.128 * 1024)}
 #: particle-steps/s (SPH) and cell-steps/s (FE) on one thread
