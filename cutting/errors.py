@@ -31,4 +31,13 @@ class SceneError(ValueError):
 
     def __str__(self) -> str:
         parts = [p for p in (self.file, self.key) if p]
-        return ": ".join([*parts, self.message])
+        return shown(": ".join([*parts, self.message]))
+
+
+def shown(text: str) -> str:
+    """``text`` printable as one line of UTF-8: bytes that were not UTF-8 in a file name or an
+    argument (lone surrogates, PEP 383) are written ``\\xNN``, e.g. ``caf\\xe9.toml``."""
+    try:
+        return text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    except UnicodeEncodeError:  # a surrogate that stands for no byte
+        return text.encode("utf-8", "backslashreplace").decode("utf-8")

@@ -117,6 +117,8 @@ def parse_override(item: str) -> tuple[list[str], object]:
         raise SceneError(f"expected key.path=value, got {item!r}", file="--set")
     key, _, text = item.partition("=")
     key = key.strip()
+    _check_utf8(key, "key path")
+    _check_utf8(text, "value", key=key)
     if not key or any(not part for part in key.split(".")):
         raise SceneError(f"bad key path in {item!r}", file="--set")
     text = text.strip()
@@ -125,6 +127,16 @@ def parse_override(item: str) -> tuple[list[str], object]:
     except tomllib.TOMLDecodeError:
         value = text
     return key.split("."), value
+
+
+def _check_utf8(text: str, what: str, key: str | None = None) -> None:
+    """Refuse a ``--set`` key or value that was not UTF-8 on the command line: Python hands
+    such argv bytes over as lone surrogates (U+DC80–U+DCFF, PEP 383), which no scene, TOML
+    file or result folder can hold."""
+    for k, ch in enumerate(text):
+        if "\udc80" <= ch <= "\udcff":
+            raise SceneError(f"the {what} is not UTF-8 text (byte 0x{ord(ch) - 0xDC00:02x} at "
+                             f"character {k}): give it in UTF-8", file="--set", key=key)
 
 
 def _set_path(raw: dict, path: list[str], value):

@@ -127,10 +127,13 @@ def cmd_run(args) -> int:
 
 def _read_run(run):
     """(last frame, history, summary) of the run folder ``run``; a file that cannot be read
-    (not text, truncated, not its format) is one error naming it."""
-    from cutting import results
+    (not text, truncated, not its format) is one error naming it: a finished run's files are
+    read strictly (:func:`cutting.integrity.check_run`), an unfinished run's frames too."""
+    from cutting import integrity, results
     from studies.frames import last_frame
 
+    if integrity.check_run(run) is None and (run / "frames.pvd").exists():
+        integrity.check_frames(run)
     path = run / "frames.pvd"
     try:
         fr = last_frame(run)

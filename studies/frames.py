@@ -40,9 +40,11 @@ def frame_files(folder) -> list[tuple[float, Path]]:
 
 
 def read_frame(t: float, path: Path) -> Frame:
-    import meshio
+    """The frame at ``path`` (a ``.vtu``); a file that does not read is one
+    :class:`cutting.integrity.DamagedResult` naming it."""
+    from cutting.integrity import read_vtu
 
-    m = meshio.read(path)
+    m = read_vtu(path)
     tri = None
     cdata = {}
     for block_k, block in enumerate(m.cells):
