@@ -81,9 +81,16 @@ def chip_measures(points, scene, failed=None) -> dict:
     rake, t0 = scene.tool.rake, scene.t0
     tc = chip_thickness(points, rake, t0, scene.fine_spacing, origin=scene.tool.corners()["sharp"])
     r, phi = chip_ratio_and_shear_angle(t0, tc, rake)
-    return {"chip_thickness": tc, "chip_thickness_ratio": r,
-            "shear_angle_deg": None if phi is None else float(np.degrees(phi)),
-            **chip_structure(points, t0, scene.fine_spacing, failed, thickness=tc or t0)}
+    out = {"chip_thickness": tc, "chip_thickness_ratio": r,
+           "shear_angle_deg": None if phi is None else float(np.degrees(phi)),
+           **chip_structure(points, t0, scene.fine_spacing, failed, thickness=tc or t0)}
+    if tc is None:  # the reasons of the nulls (cutting.gaps)
+        why = ("no chip along the rake face yet: fewer than 3 workpiece points above "
+               "y = t0 + spacing/2 lie 1.5 t0 to 3.5 t0 up the rake face from the tool corner")
+        out["chip_thickness_reason"] = why
+        out["chip_thickness_ratio_reason"] = out["shear_angle_deg_reason"] = (
+            "no chip thickness (see chip_thickness_reason)")
+    return out
 
 
 def neighbour_pairs(points, radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -139,7 +146,8 @@ def chip_structure(points, t0: float, spacing: float, failed=None, *,
     out = {"chip_components": None, "chip_largest_share": None, "failed_in_chip_share": None,
            "failed_layers": None}
     if len(q) == 0:
-        return out
+        why = "no chip yet: no workpiece point above y = t0 + spacing/2"
+        return {**out, **{f"{k}_reason": why for k in out}}
     i, j = neighbour_pairs(q, 1.5 * spacing)
     intact = ~f
     both = intact[i] & intact[j]
@@ -176,6 +184,10 @@ def chip_deleted_share(initial_centroids, alive, travel: float, t0: float,
     if not sel.any():
         return None
     return float(np.mean(~np.asarray(alive, bool)[sel]))
+
+
+#: why :func:`chip_deleted_share` is None (the summary's ``chip_deleted_share_reason``)
+DELETED_SHARE_NONE = "no cell of the chip layer 0 < y < t0 has passed the tool tip yet"
 
 
 def stagnation_area(points, velocity, speed: float, spacing: float, *, radius: float,

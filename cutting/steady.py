@@ -82,6 +82,10 @@ def steady_window(t, f, *, tol: float = 0.02, min_fraction: float = 0.2,
     return None
 
 
+#: why :func:`batch_means_se` is None (a summary's ``<name>_se_reason``, :mod:`cutting.gaps`)
+SE_NONE = "fewer than 4 values in the window (batch means need 2 batches of 2)"
+
+
 def batch_means_se(f) -> float | None:
     """Batch-means standard error of the mean of the series ``f`` (module doc: b = ⌊√n⌋
     contiguous batches of m = ⌊n/b⌋ values); None with fewer than 4 values (2 batches of 2)."""
@@ -116,6 +120,8 @@ def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
         out[name] = float(np.mean(f))
         out[f"{name}_spread"] = float(np.std(f))
         out[f"{name}_se"] = batch_means_se(f)
+        if out[f"{name}_se"] is None:
+            out[f"{name}_se_reason"] = SE_NONE
     return out
 
 
@@ -167,6 +173,8 @@ def no_steady_reason(history: dict, *, tol: float = 0.02) -> tuple[str, dict | N
         f = np.asarray(history[k], dtype=float)[sel]
         last[k] = float(np.mean(f))
         last[f"{k}_se"] = batch_means_se(f)
+        if last[f"{k}_se"] is None:
+            last[f"{k}_se_reason"] = SE_NONE
     reason = (f"Fc drifts: over the last {100 * LAST_WINDOW:.0f} % of the record its trend "
               f"changes it by {line * scale:.1f} % and its half means differ by "
               f"{gap * scale:.1f} % (allowed: {100 * tol:g} % plus two standard errors; no "

@@ -113,6 +113,12 @@ class SPHEngine:
             "particle_steps_per_s": rate if math.isfinite(rate) else None,
             "neighbour_builds": sim.nl.builds,
         }
+        if not mat.plastic:  # the reasons of the nulls (cutting.gaps)
+            out["quasi_static_measure_reason"] = "the workpiece is elastic (no yield stress)"
+        if not finite:
+            out["max_speed_over_V_reason"] = "the particle state is not finite"
+        if out["particle_steps_per_s"] is None:
+            out["particle_steps_per_s_reason"] = f"not finite ({rate})"
         if finite:
             out.update(chip_measures(sim, self.scene))
         return out
