@@ -22,10 +22,13 @@ everything that is not physics:
 - **checkpoint** — ``checkpoint.npz`` written (atomically) with every frame after the first: the
   engine's :meth:`Engine.state_dict` under ``engine.*`` and the driver's section under
   ``driver.*`` (:class:`DriverState`: row and frame counters, load accumulators, sampling
-  interval, wall time so far, the scene hash). ``resume=True`` continues from it, after the
-  history and frames are cut back to its time; a checkpoint of another scene (other hash) or
-  without a driver section is refused with :class:`ResumeError` (the CLI's exit-2 message).
-  No checkpoint: the run starts afresh.
+  interval, wall time so far, the scene hash, the method and the resolution). ``resume=True``
+  continues from it, after the history and frames are cut back to its time. Refused with
+  :class:`ResumeError` (the CLI's one-line exit-2 message), the one check for every engine
+  (:func:`read_checkpoint`): a checkpoint of another method, of another resolution, of another
+  scene (other hash), without a driver section, one that does not read (truncated, not a
+  ``.npz``), or whose engine state does not fit the engine built from the scene. No
+  checkpoint: the run starts afresh.
 - **checks** — the engine's :meth:`Engine.check` at every history row, non-finite loads at every
   sample; a ``FloatingPointError`` ends the run with status ``failed`` and its message in
   ``error``; a status string from :meth:`Engine.step` (``distorted``) ends it with that status.
@@ -38,7 +41,7 @@ everything that is not physics:
   (largest |balance_error| of the rows after t = 0), versions, error), then
   :meth:`Engine.summary_fields`, and ``work_shares`` (:func:`work_shares`: each energy term and
   each numerical dissipation the engine itemises under ``dissipation`` over the external
-  work).
+  work). Every null in it has its ``<name>_reason`` (:mod:`cutting.gaps`, :func:`explain`).
 - **progress** — :class:`cutting.progress.Progress`, showing the extra columns of the last row.
 
 ``max_steps`` stops the run after that many steps as if killed (history closed, no summary,
@@ -49,6 +52,7 @@ from __future__ import annotations
 
 import os
 import time
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -56,6 +60,7 @@ from typing import Protocol
 import numpy as np
 
 from .errors import SceneError
+from .gaps import explain
 from .progress import Progress
 from .results import LOAD_NAMES, RunFolder, peak_rss_mb, read_history, versions
 from .steady import no_steady_reason, steady_forces
@@ -132,7 +137,9 @@ class ResumeError(SceneError):
 class DriverState:
     """The driver's section of a checkpoint (``driver.<name>`` in checkpoint.npz).
 
-    ``scene_hash`` the scene the run belongs to; ``row`` history rows written after the t = 0
+    ``scene_hash`` the scene the run belongs to; ``method`` its engine (``''`` in a checkpoint
+    written before the method was recorded); ``resolution`` its cells across t0 (0: not
+    recorded); ``row`` history rows written after the t = 0
     row; ``frame`` frames written; ``every`` the load sampling interval k [steps];
     ``t_sample`` [s] time of the last load sample; ``load_sum`` (6,) Σ F Δt over the open
     history interval of the clamp then the contact reading (:func:`load_vector`) [N/m·s,
@@ -142,6 +149,8 @@ class DriverState:
 
     scene_hash: str
     every: int
+    method: str = ""
+    resolution: int = 0
     t_sample: float = 0.0
     row: int = 0
     frame: int = 0
@@ -170,12 +179,12 @@ class DriverState:
 
     @classmethod
     def from_arrays(cls, d) -> DriverState:
-        kw = {k: d[f"driver.{k}"] for k in cls.__dataclass_fields__}
+        kw = {k: d[f"driver.{k}"] for k in cls.__dataclass_fields__ if f"driver.{k}" in d}
         load_sum = np.array(kw.pop("load_sum"), dtype=float).ravel()
         if load_sum.size == 3:  # a checkpoint of one reading: taken as both
             load_sum = np.tile(load_sum, 2)
-        return cls(scene_hash=str(kw.pop("scene_hash")), load_sum=load_sum,
-                   **{k: v.item() for k, v in kw.items()})
+        text = {k: str(kw.pop(k)) for k in ("scene_hash", "method") if k in kw}
+        return cls(load_sum=load_sum, **text, **{k: v.item() for k, v in kw.items()})
 
 
 def load_vector(loads) -> np.ndarray:
@@ -193,21 +202,41 @@ def sampling_interval(row_time: float, dt: float) -> int:
     return max(1, int(row_time / dt / SAMPLES_PER_ROW)) if dt > 0 else 1
 
 
-def read_checkpoint(path: Path, scene) -> tuple[DriverState, dict]:
+_AFRESH = "resume refused; run without resume to start afresh, or choose another output folder"
+
+
+def read_checkpoint(path: Path, scene, method: str | None = None) -> tuple[DriverState, dict]:
     """(driver section, engine state) of ``path``; :class:`ResumeError` unless the checkpoint
-    belongs to ``scene``."""
-    with np.load(path) as d:
-        if "driver.scene_hash" not in d.files:
-            raise ResumeError("the checkpoint has no driver section (written by an older "
-                              "cutbench): run without resume to start afresh", file=str(path))
-        st = DriverState.from_arrays(d)
-        if st.scene_hash != scene.hash:
-            raise ResumeError(f"the checkpoint belongs to another scene (hash {st.scene_hash}, "
-                              f"this scene {scene.hash}): resume refused; run without resume "
-                              "to start afresh, or choose another output folder",
-                              file=str(path))
-        state = {k[len("engine."):]: d[k] for k in d.files if k.startswith("engine.")}
+    reads and belongs to ``scene`` run with ``method`` (None: not checked here)."""
+    try:
+        with np.load(path) as d:
+            if "driver.scene_hash" not in d.files:
+                raise ResumeError("the checkpoint has no driver section (written by an older "
+                                  "cutbench): run without resume to start afresh",
+                                  file=str(path))
+            st = DriverState.from_arrays(d)
+            state = {k[len("engine."):]: d[k] for k in d.files if k.startswith("engine.")}
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise ResumeError(f"the checkpoint does not read ({type(exc).__name__}: it is damaged "
+                          "or not a checkpoint): run without resume to start afresh",
+                          file=str(path)) from None
+    check_belongs(st, scene, method, path)
     return st, state
+
+
+def check_belongs(st: DriverState, scene, method: str | None, path) -> None:
+    """:class:`ResumeError` unless the checkpoint section ``st`` is of ``method`` (when both
+    are known), of the scene's resolution (when recorded) and of ``scene`` (its hash)."""
+    if method and st.method and st.method != method:
+        raise ResumeError(f"the checkpoint is of a {st.method} run, this run is {method}: "
+                          + _AFRESH, file=str(path))
+    res = scene.resolution.cells_across_t0
+    if st.resolution and st.resolution != res:
+        raise ResumeError(f"the checkpoint is of resolution {st.resolution} cells across t0, "
+                          f"this run {res}: " + _AFRESH, file=str(path))
+    if st.scene_hash != scene.hash:
+        raise ResumeError(f"the checkpoint belongs to another scene (hash {st.scene_hash}, "
+                          f"this scene {scene.hash}): " + _AFRESH, file=str(path))
 
 
 def write_checkpoint(path: Path, engine: Engine, st: DriverState) -> None:
@@ -237,15 +266,23 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     wall0 = time.perf_counter()
     out = Path(out)
     ckpt = out / CHECKPOINT
-    saved = read_checkpoint(ckpt, scene) if resume and ckpt.exists() else None
+    saved = (read_checkpoint(ckpt, scene, getattr(make_engine, "method", None))
+             if resume and ckpt.exists() else None)
     engine = make_engine(scene)
     duration = scene.process.duration
     n_rows, n_frames = scene.outputs.history_samples, scene.outputs.frames
     if saved is not None:
         st, state = saved
-        engine.load_state(state)
+        check_belongs(st, scene, engine.method, ckpt)
+        try:
+            engine.load_state(state)
+        except (KeyError, ValueError, IndexError, TypeError) as exc:
+            raise ResumeError(f"the checkpoint's engine state does not fit this {engine.method} "
+                              f"engine ({type(exc).__name__}: {exc}): " + _AFRESH,
+                              file=str(ckpt)) from None
     else:
-        st = DriverState(scene_hash=scene.hash, t_sample=engine.t,
+        st = DriverState(scene_hash=scene.hash, method=engine.method,
+                         resolution=scene.resolution.cells_across_t0, t_sample=engine.t,
                          every=sampling_interval(duration / n_rows, engine.dt))
     wall_before = st.wall
     folder = RunFolder(out).start(scene, engine.method, extra_columns=engine.EXTRA_COLUMNS,
@@ -302,10 +339,12 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     summary.update(fields)
     if summary["steady"] is None:
         summary["steady_reason"], summary["last_window"] = no_steady_reason(hist)
+        if summary["last_window"] is None:
+            summary["last_window_reason"] = summary["steady_reason"]
     summary["work_shares"] = work_shares(summary["energy"], summary.get("dissipation"))
     if error:
         summary["error"] = error
-    return folder.finish(summary)
+    return folder.finish(explain(summary))
 
 
 def work_shares(energy: dict, dissipation: dict | None = None) -> dict:

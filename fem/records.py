@@ -91,7 +91,8 @@ class Energies:
 
 @dataclass
 class Distortion:
-    """An inverted cell: where and when, with its corner Jacobian."""
+    """The cell that stopped the run: where and when, with its corner Jacobian, and why
+    (``reason``: an inverted cell, or the step collapse of :data:`fem.run.DT_COLLAPSE`)."""
 
     step: int
     time: float
@@ -100,10 +101,12 @@ class Distortion:
     centroid: list
     jacobian: list
     det: float
+    reason: str = "a cell turned inside out (oriented det J <= 0 at a corner)"
 
     def as_dict(self) -> dict:
         return {"step": self.step, "time": self.time, "cell": self.cell, "corner": self.corner,
-                "centroid": self.centroid, "jacobian": self.jacobian, "det_J": self.det}
+                "centroid": self.centroid, "jacobian": self.jacobian, "det_J": self.det,
+                "reason": self.reason}
 
     @classmethod
     def of_record(cls, b, step: int, time: float) -> Distortion:

@@ -171,6 +171,9 @@ class FEEngine:
         dt = m.stable_dt()
         if not dt > DT_COLLAPSE * self.dt0:
             m.distortion = m.degenerate_record()
+            m.distortion.reason = (f"the stable time step collapsed: {dt:.3g} s is not above "
+                                   f"DT_COLLAPSE {DT_COLLAPSE:g} x the first step "
+                                   f"{self.dt0:.3g} s (a cell crushed flat, or a NaN)")
             return "distorted"
         if not m.step(min(dt, self.t_end - m.time)):
             return "distorted"
@@ -260,6 +263,8 @@ class FEEngine:
         tip = float(sc.tool.corners()["sharp"][0])
         out["chip_deleted_share"] = chip.chip_deleted_share(
             x0[work], m.alive[work], sc.process.cutting_speed * m.time, sc.t0, tip)
+        if out["chip_deleted_share"] is None:
+            out["chip_deleted_share_reason"] = chip.DELETED_SHARE_NONE
         return out
 
 
