@@ -15,7 +15,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from cutting import results
+from cutting import integrity, results
 from studies.runner import Case, code_version, run_cases
 
 #: Scene overrides applied to every case of a level. Quick: mass scaling ×25 (time step ×5;
@@ -174,12 +174,18 @@ def run_study(study: Study, level: str, *, jobs: int = 1, root=CACHE, reports=RE
 
 def report_study(study: Study, level: str, *, root=CACHE, reports=REPORTS) -> dict:
     """Write ``reports/<study>/`` from cached results only (missing cases are listed, never
-    run)."""
+    run). A damaged case (:mod:`studies.cache`) stops it with the one error naming the file."""
     root = Path(root)
     done: dict[Case, dict] = {}
     missing = []
     for c in study.cases(level):
-        s = results.read_summary(c.folder(root))
+        try:
+            s = integrity.check_run(c.folder(root))
+        except integrity.DamagedResult as exc:
+            raise integrity.DamagedResult(
+                f"{exc.message} (a report from the cache runs nothing; `cutbench study "
+                f"{study.name} --level {level}` moves the case aside and computes it again)",
+                file=exc.file) from None
         if s is not None:
             done[c] = s
         else:

@@ -3,10 +3,13 @@ parallel behind a ``concurrent.futures`` executor.
 
 A *case* is one scene and one method. Its result folder is
 ``<root>/<method>/<scene>-r<N>-<scene hash>-<code version>``; the case is **done** when that
-folder's ``summary.json`` says ``complete`` or ``distorted`` (a ``failed`` case is run again).
-A case that was interrupted — the study killed, even by SIGKILL — is resumed from the engine's
-checkpoint in its folder. Each running case holds an ``flock`` on ``<folder>/.lock`` (released
-by the kernel when its process dies), so a restarted study never runs a case twice at once.
+folder's ``summary.json`` says ``complete`` or ``distorted`` and its files read (a ``failed``
+case is run again; a **damaged** one is moved aside and run again). A case that was
+interrupted — the study killed, even by SIGKILL — is resumed from the engine's checkpoint in
+its folder. Each case is computed holding an ``flock`` on ``<folder>.lock`` (released by the
+kernel when its process dies), so two studies on one cache, or a restarted study, never run a
+case twice: the second waits and reads the result. The states, the lock and what a damaged case
+means: :mod:`studies.cache`.
 
 The executor is injectable (``executor=`` any ``concurrent.futures.Executor`` factory), so a
 cluster executor (``mpi4py.futures.MPIPoolExecutor``, Dask's ``Client.get_executor()``) can
@@ -16,7 +19,6 @@ replace the default local process pool.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import fcntl
 import hashlib
 import importlib
 import multiprocessing
@@ -27,10 +29,9 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from cutting import results
 from cutting import scene as sc
-
-DONE = ("complete", "distorted")
+from cutting.driver import ResumeError
+from studies import cache as case_cache
 
 
 @cache
@@ -61,13 +62,9 @@ class Case:
 
 
 def case_status(folder: Path) -> str:
-    """'done', 'partial' (a started run to resume) or 'new'."""
-    summ = results.read_summary(folder)
-    if summ is not None and summ.get("status") in DONE:
-        return "done"
-    if folder.exists() and any(folder.glob("checkpoint*")):
-        return "partial"
-    return "new"
+    """'done', 'damaged', 'partial' (a started run to resume) or 'new'
+    (:func:`studies.cache.inspect`)."""
+    return case_cache.inspect(folder)[0]
 
 
 def _load_fn(path: str):
@@ -84,24 +81,33 @@ def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int
         # NUMBA_NUM_THREADS must not change once its thread pool exists in this process
         os.environ["CUTBENCH_THREADS"] = str(threads)
     out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    lock = open(out / ".lock", "w")
-    try:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # waits for a still-running copy of this case
-        summ = results.read_summary(out)
-        if summ is not None and summ.get("status") in DONE:
-            return summ  # finished by the other copy meanwhile
+    with case_cache.case_lock(out):  # waits for another process computing this case
+        state, summ, damage = case_cache.inspect(out)
+        if state == "done":
+            return summ  # finished by the other process meanwhile
+        if state == "damaged":
+            _set_aside(out, damage)
         with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
             f.write(scene_toml)
         try:
             scene = sc.load(f.name)
         finally:
             os.unlink(f.name)
-        resume = any(out.glob("checkpoint*"))
-        return _load_fn(run_fn)(scene, method, out, resume=resume, progress=False)
-    finally:
-        fcntl.flock(lock, fcntl.LOCK_UN)
-        lock.close()
+        out.mkdir(parents=True, exist_ok=True)
+        fn = _load_fn(run_fn)
+        try:
+            return fn(scene, method, out, resume=state == "partial", progress=False)
+        except ResumeError as exc:  # a checkpoint that does not read: start the case afresh
+            _set_aside(out, exc)
+            out.mkdir(parents=True)
+            return fn(scene, method, out, resume=False, progress=False)
+
+
+def _set_aside(folder: Path, why) -> None:
+    """Move a damaged case aside (:func:`studies.cache.move_aside`), saying so on stderr."""
+    dest = case_cache.move_aside(folder)
+    sys.stderr.write(case_cache.set_aside_line(folder, dest, why) + "\n")
+    sys.stderr.flush()
 
 
 class StudyProgress:
@@ -136,8 +142,9 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
     prog = StudyProgress(name, len(cases), stream)
     for c in cases:
         folder = c.folder(root)
-        if case_status(folder) == "done":
-            out[c] = results.read_summary(folder)
+        state, summ, _ = case_cache.inspect(folder)
+        if state == "done":
+            out[c] = summ
             prog.done += 1
             prog.cached += 1
         else:

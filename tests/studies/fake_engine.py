@@ -1,11 +1,14 @@
 """A stand-in engine for runner tests: ``outputs.frames`` steps of ``STEP_S`` seconds each,
-a checkpoint after every step, a line in ``calls.log`` per call, a valid summary at the end."""
+a checkpoint after every step, a line in ``calls.log`` per call, a valid summary at the end; a
+checkpoint that does not read is refused with :class:`cutting.driver.ResumeError`, as the
+real driver refuses one."""
 
 import json
 import time
 from pathlib import Path
 
 from cutting import results
+from cutting.driver import ResumeError
 
 STEP_S = 0.05
 
@@ -14,7 +17,10 @@ def run(scene, method, out, *, resume=False, progress=False):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ck = out / "checkpoint.json"
-    start = json.loads(ck.read_text())["step"] if (resume and ck.exists()) else 0
+    try:
+        start = json.loads(ck.read_text())["step"] if (resume and ck.exists()) else 0
+    except (UnicodeDecodeError, ValueError, KeyError):  # as the driver refuses a damaged one
+        raise ResumeError("the checkpoint does not read", file=str(ck)) from None
     with open(out / "calls.log", "a") as f:
         f.write(f"start resume={resume} from={start}\n")
     n = scene.outputs.frames
