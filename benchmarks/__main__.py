@@ -1,22 +1,59 @@
-"""``python -m benchmarks [sph|fem|rings|all]`` (default all): print the performance figures."""
+"""``python -m benchmarks [NAME] [OPTIONS]``: print the performance figures.
 
+NAME is one of :data:`BENCHMARKS` (``sph``, ``fem``, ``rings``) or ``all`` (the default: each in
+turn, with its default sizes). OPTIONS go to that benchmark alone (``python -m benchmarks NAME
+--help`` lists them); every benchmark takes ``--json``: print one JSON object instead of the
+table (``all --json``: one object keyed by benchmark name).
+
+Each benchmark module offers ``parser()`` (its ``argparse`` options), ``measure(args) -> dict``
+(the figures, JSON-ready) and ``show(result)`` (the table); :func:`bench_main` is their common
+``main``.
+"""
+
+import importlib
+import json
 import sys
+
+#: benchmark name → module (add a line to add a benchmark)
+BENCHMARKS = {
+    "sph": "benchmarks.sph_bench",
+    "rings": "benchmarks.rings_bench",
+    "fem": "benchmarks.fem_bench",
+}
+
+
+def bench_main(mod, argv=None) -> int:
+    """Parse ``argv`` with ``mod.parser()``, measure, and print the table or (``--json``) one
+    JSON object."""
+    args = mod.parser().parse_args(argv)
+    result = mod.measure(args)
+    if args.json:
+        print(json.dumps(result, allow_nan=False, default=float))
+    else:
+        mod.show(result)
+    return 0
 
 
 def main(argv=None) -> int:
-    which = (argv if argv is not None else sys.argv[1:]) or ["all"]
-    if any(w in ("sph", "all") for w in which):
-        from benchmarks import sph_bench
-
-        sph_bench.main()
-    if any(w in ("rings", "all") for w in which):
-        from benchmarks import rings_bench
-
-        rings_bench.main()
-    if any(w in ("fem", "all") for w in which):
-        from benchmarks import fem_bench
-
-        fem_bench.main()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    name = argv.pop(0) if argv and not argv[0].startswith("-") else "all"
+    if name not in BENCHMARKS and name != "all":
+        print(f"benchmarks: error: unknown benchmark {name!r} (benchmarks: "
+              f"{', '.join(BENCHMARKS)}, all)", file=sys.stderr)
+        return 2
+    if name != "all":
+        return bench_main(importlib.import_module(BENCHMARKS[name]), argv)
+    if argv not in ([], ["--json"]):
+        print("benchmarks: error: 'all' takes only --json (give a benchmark's name to pass it "
+              "options)", file=sys.stderr)
+        return 2
+    mods = {n: importlib.import_module(m) for n, m in BENCHMARKS.items()}
+    if argv:
+        print(json.dumps({n: mod.measure(mod.parser().parse_args([])) for n, mod in mods.items()},
+                         allow_nan=False, default=float))
+        return 0
+    for mod in mods.values():
+        bench_main(mod, [])
     return 0
 
 

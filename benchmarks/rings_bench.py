@@ -10,13 +10,18 @@ EPEC with a fixed Δt = 1e-8, two force evaluations a step) and no XSPH.
 
 Prints our wall time to 5e-5 on 1 and 2 threads, the time-to-solution ratio against PySPH's
 measured runs, and the largest difference of each ring's x-momentum from PySPH's history
-(``benchmarks/peer/pysph_rings_momentum.csv``) relative to its initial value.
+(``benchmarks/peer/pysph_rings_momentum.csv``) relative to its initial value. ``--dx`` and
+``--t-end`` change the set-up (then it is timed only: no comparison); ``--json`` prints one JSON
+object (``{"benchmark", "dx", "t_end", "comparable_with_pysph", "pysph_1_thread_s",
+"runs": [...]}``).
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -53,10 +58,10 @@ def build(threads=None, dx=5e-4):
     return sim, len(a)
 
 
-def run(threads, t_end=5e-5, out_times=None):
-    sim, n1 = build(threads)
+def run(threads, t_end=5e-5, out_times=None, dx=5e-4):
+    sim, n1 = build(threads, dx)
     sim.step()  # compile outside the timing
-    sim, n1 = build(threads)
+    sim, n1 = build(threads, dx)
     hist = []
     targets = list(out_times if out_times is not None else [])
     t0 = time.perf_counter()
@@ -69,23 +74,71 @@ def run(threads, t_end=5e-5, out_times=None):
     return wall, sim.n, sim.steps, hist
 
 
-def main():
+DX, T_END = 5e-4, 5e-5  # the peer's set-up: only there are its figures comparable
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m benchmarks rings",
+                                description=__doc__.split("\n\n")[0])
+    p.add_argument("--threads", type=int, nargs="+", metavar="T",
+                   help="thread counts (default 1 and 2, capped by NUMBA_NUM_THREADS)")
+    p.add_argument("--dx", type=float, default=DX,
+                   help=f"lattice spacing [m] (default {DX:g}: the peer's; another is timed only)")
+    p.add_argument("--t-end", type=float, default=T_END,
+                   help=f"end time [s] (default {T_END:g}: the peer's; another is timed only)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def measure(args) -> dict:
+    """Wall times per thread count and, at the peer's set-up, the comparison with PySPH."""
     peer = json.loads((PEER / "pysph_rings.json").read_text())
     with open(PEER / "pysph_rings_momentum.csv") as f:
         ref = [tuple(float(r[k]) for k in ("time", "px_ring1", "px_ring2"))
                for r in csv.DictReader(f)]
+    comparable = args.dx == DX and args.t_end == T_END
     pysph_1 = peer["summary"]["time_to_solution_1_thread_s"]
-    print("Colliding rings (PySPH rings.py set-up), to t = 5e-5")
-    print(f"  PySPH 1.0b2 measured here: {pysph_1:.0f} s on 1 thread "
-          "(2.2e5 particle-steps/s; 2 threads not measurable on the shared machine)")
-    for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
-        wall, n, steps, hist = run(threads, out_times=[t for t, *_ in ref[1:]])
-        err = max(abs(h[1] - r[1]) for h, r in zip(hist, ref[1:], strict=False)) / ref[0][1]
-        print(f"  cutbench, {threads} thread(s): {wall:.1f} s, {n} particles, {steps} steps, "
-              f"{n * steps / wall:.3g} particle-steps/s; time-to-solution ratio PySPH/ours "
-              f"{pysph_1 / wall:.1f}× (vs PySPH 1 thread); max |Δpx| of ring 1 vs PySPH "
-              f"{100 * err:.1f} % of its initial momentum")
+    cap = numba.config.NUMBA_NUM_THREADS
+    threads = sorted({min(t, cap) for t in (args.threads or (1, 2))})
+    out = {"benchmark": "rings", "dx": args.dx, "t_end": args.t_end,
+           "comparable_with_pysph": comparable, "pysph_1_thread_s": pysph_1, "runs": []}
+    for t in threads:
+        wall, n, steps, hist = run(t, args.t_end, out_times=[r[0] for r in ref[1:]]
+                                   if comparable else None, dx=args.dx)
+        row = {"threads": t, "wall_s": wall, "particles": n, "steps": steps,
+               "particle_steps_per_s": n * steps / wall}
+        if comparable:
+            row["pysph_over_ours"] = pysph_1 / wall
+            row["max_px_error_ring1"] = max(abs(h[1] - r[1]) for h, r in
+                                            zip(hist, ref[1:], strict=False)) / ref[0][1]
+        out["runs"].append(row)
+    return out
+
+
+def show(r: dict) -> None:
+    print(f"Colliding rings (PySPH rings.py set-up), dx = {r['dx']:g}, to t = {r['t_end']:g}")
+    if r["comparable_with_pysph"]:
+        print(f"  PySPH 1.0b2 measured here: {r['pysph_1_thread_s']:.0f} s on 1 thread "
+              "(2.2e5 particle-steps/s; 2 threads not measurable on the shared machine)")
+    else:
+        print("  (not the peer's dx and end time: timed only, no comparison with PySPH)")
+    for x in r["runs"]:
+        line = (f"  cutbench, {x['threads']} thread(s): {x['wall_s']:.1f} s, {x['particles']} "
+                f"particles, {x['steps']} steps, {x['particle_steps_per_s']:.3g} "
+                "particle-steps/s")
+        if r["comparable_with_pysph"]:
+            line += (f"; time-to-solution ratio PySPH/ours {x['pysph_over_ours']:.1f}× (vs "
+                     f"PySPH 1 thread); max |Δpx| of ring 1 vs PySPH "
+                     f"{100 * x['max_px_error_ring1']:.1f} % of its initial momentum")
+        print(line)
+
+
+def main(argv=None) -> int:
+    """``python -m benchmarks rings [OPTIONS]`` (``argv``: the options only)."""
+    from benchmarks.__main__ import bench_main
+
+    return bench_main(sys.modules[__name__], argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

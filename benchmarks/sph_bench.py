@@ -9,11 +9,18 @@ Monaghan viscosity, conservative smoothing):
 * memory per particle (the simulation's arrays, and the process's peak RSS growth).
 
 Targets (issue 3): ≥ 2e6 particle-steps/s with all cutting effects on this 2-core machine.
+
+Options (``python -m benchmarks sph --help``) set the sizes, threads and timing, skip the
+effect-off table or the memory figure (``--effects-at 0``, ``--memory-at 0``); ``--json``
+prints one JSON object (``{"benchmark", "threads", "throughput": [...], "effects_off",
+"memory", "machine"}``) instead of the table.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
+import sys
 import time
 
 import numba
@@ -60,45 +67,100 @@ def time_steps(scene, threads: int, min_seconds: float = 3.0) -> tuple[float, in
             return dt / steps, sim.n, sim
 
 
-def main():
-    max_threads = min(2, numba.config.NUMBA_NUM_THREADS)
-    print("SPH cutting throughput (baseline effect set), particle-steps per second")
-    print(f"{'particles':>10s} {'res':>4s} " + " ".join(f"{f'{t} thread(s)':>14s}" for t in
-                                                        range(1, max_threads + 1))
-          + "   cost/particle-step vs 5k (1 thread, 2 threads)")
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m benchmarks sph",
+                                description=__doc__.split("\n\n")[0])
+    p.add_argument("--sizes", type=int, nargs="+", default=list(SIZES), metavar="N",
+                   help="target particle counts of the throughput table")
+    p.add_argument("--threads", type=int, nargs="+", metavar="T",
+                   help="thread counts (default 1 and 2, capped by NUMBA_NUM_THREADS)")
+    p.add_argument("--min-seconds", type=float, default=3.0,
+                   help="timing per measurement (at least 10 steps)")
+    p.add_argument("--effects-at", type=int, default=20_000, metavar="N",
+                   help="particles of the effect-off table (0: skip it)")
+    p.add_argument("--memory-at", type=int, default=320_000, metavar="N",
+                   help="particles of the memory figure (0: skip it)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def measure(args) -> dict:
+    """The figures of the module doc as one JSON-ready dict."""
+    cap = numba.config.NUMBA_NUM_THREADS
+    threads = sorted({min(t, cap) for t in (args.threads or range(1, min(2, cap) + 1))})
+    out = {"benchmark": "sph", "threads": threads, "throughput": [], "effects_off": None,
+           "memory": None, "machine": results.environment()}
     ref = {}
-    for n_target in SIZES:
+    for n_target in args.sizes:
         s = scene_for(n_target)
-        row, rel = [], []
-        n = None
-        for t in range(1, max_threads + 1):
-            tps, n, sim = time_steps(s, t)
+        for t in threads:
+            tps, n, sim = time_steps(s, t, args.min_seconds)
             rate = n / tps
-            row.append(rate)
             ref.setdefault(t, rate)
-            rel.append(ref[t] / rate)
-            mem = sim.memory_bytes() / n
-        print(f"{n:10d} {s.resolution.cells_across_t0:4d} "
-              + " ".join(f"{r:14.3g}" for r in row)
-              + "   " + ", ".join(f"{x:.2f}" for x in rel) + f"   ({mem:.0f} B/particle)")
-    print()
-    print("Time per step at ≈ 20k particles with each effect off (2 threads)")
-    base = scene_for(20_000)
-    tps0, n0, _ = time_steps(base, max_threads)
-    print(f"  {'all on':28s} {1e3 * tps0:8.2f} ms/step  ({n0} particles)")
-    for name in base.effects_for("sph"):
-        s = base.without_effect("sph", name)
-        tps, n, _ = time_steps(s, max_threads, min_seconds=2.0)
-        print(f"  {'no ' + name:28s} {1e3 * tps:8.2f} ms/step  ({100 * (tps - tps0) / tps0:+.0f} %, "
-              f"{n} particles)")
-    rss0 = results.peak_rss_mb()
-    s = scene_for(320_000)
-    _, n, sim = time_steps(s, max_threads, min_seconds=1.0)
-    print()
-    print(f"Memory: {sim.memory_bytes() / n:.0f} B/particle in the simulation's arrays; "
-          f"peak RSS {results.peak_rss_mb():.0f} MiB after the {n}-particle case "
-          f"({(results.peak_rss_mb() - rss0) * 2**20 / n:.0f} B/particle above the earlier peak)")
+            out["throughput"].append({"particles": n, "resolution": s.resolution.cells_across_t0,
+                                      "threads": t, "particle_steps_per_s": rate,
+                                      "cost_vs_first": ref[t] / rate,
+                                      "bytes_per_particle": sim.memory_bytes() / n})
+    if args.effects_at:
+        base = scene_for(args.effects_at)
+        tps0, n0, _ = time_steps(base, threads[-1], args.min_seconds)
+        rows = [{"effect_off": None, "particles": n0, "ms_per_step": 1e3 * tps0}]
+        for name in base.effects_for("sph"):
+            tps, n, _ = time_steps(base.without_effect("sph", name), threads[-1],
+                                   min_seconds=2 / 3 * args.min_seconds)
+            rows.append({"effect_off": name, "particles": n, "ms_per_step": 1e3 * tps,
+                         "change_percent": 100 * (tps - tps0) / tps0})
+        out["effects_off"] = {"threads": threads[-1], "rows": rows}
+    if args.memory_at:
+        rss0 = results.peak_rss_mb()
+        _, n, sim = time_steps(scene_for(args.memory_at), threads[-1],
+                               min_seconds=args.min_seconds / 3)
+        out["memory"] = {"particles": n, "bytes_per_particle": sim.memory_bytes() / n,
+                         "peak_rss_mb": results.peak_rss_mb(),
+                         "rss_growth_bytes_per_particle":
+                             (results.peak_rss_mb() - rss0) * 2**20 / n}
+    return out
+
+
+def show(r: dict) -> None:
+    threads = r["threads"]
+    print("SPH cutting throughput (baseline effect set), particle-steps per second")
+    print(f"{'particles':>10s} {'res':>4s} " + " ".join(f"{f'{t} thread(s)':>14s}" for t in threads)
+          + "   cost/particle-step vs the first size (" + ", ".join(
+              f"{t} thread(s)" for t in threads) + ")")
+    rows = r["throughput"]
+    for k in range(0, len(rows), len(threads)):
+        g = rows[k:k + len(threads)]
+        print(f"{g[0]['particles']:10d} {g[0]['resolution']:4d} "
+              + " ".join(f"{x['particle_steps_per_s']:14.3g}" for x in g)
+              + "   " + ", ".join(f"{x['cost_vs_first']:.2f}" for x in g)
+              + f"   ({g[-1]['bytes_per_particle']:.0f} B/particle)")
+    if r["effects_off"]:
+        eo = r["effects_off"]
+        print()
+        print(f"Time per step at ≈ {eo['rows'][0]['particles']} particles with each effect off "
+              f"({eo['threads']} thread(s))")
+        for x in eo["rows"]:
+            if x["effect_off"] is None:
+                print(f"  {'all on':28s} {x['ms_per_step']:8.2f} ms/step  ({x['particles']} "
+                      "particles)")
+            else:
+                print(f"  {'no ' + x['effect_off']:28s} {x['ms_per_step']:8.2f} ms/step  "
+                      f"({x['change_percent']:+.0f} %, {x['particles']} particles)")
+    if r["memory"]:
+        m = r["memory"]
+        print()
+        print(f"Memory: {m['bytes_per_particle']:.0f} B/particle in the simulation's arrays; "
+              f"peak RSS {m['peak_rss_mb']:.0f} MiB after the {m['particles']}-particle case "
+              f"({m['rss_growth_bytes_per_particle']:.0f} B/particle above the earlier peak)")
+
+
+def main(argv=None) -> int:
+    """``python -m benchmarks sph [OPTIONS]`` (``argv``: the options only)."""
+    from benchmarks.__main__ import bench_main
+
+    return bench_main(sys.modules[__name__], argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
