@@ -13,7 +13,11 @@
     cutbench demo                        validate and summarise every built-in scene
 
 ``validate`` and ``show`` take ``--set key.path=value`` (repeatable) and ``--method sph|fem``.
-Bad input gives one line naming the file and the key, and exit status 2; no traceback.
+Bad input gives one line naming the file and the key, and exit status 2; no traceback: a scene
+file or ``--set`` text that is not UTF-8, a damaged file of a finished run given to ``plot``, a
+``--resume`` checkpoint of another method, resolution or scene. A damaged case in the study
+cache is moved aside and computed again by ``study``/``report``; with ``--report-only`` it is
+such an error (``studies/cache.py``).
 """
 
 from __future__ import annotations
