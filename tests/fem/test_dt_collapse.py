@@ -6,7 +6,8 @@ crushed flat without turning over would make it. The guard ends the run ``distor
 first step whose stable step is not above ``DT_COLLAPSE · dt0``: with f = 0.5 exactly after
 20 steps, with a distortion record whose reason names the collapse, a valid summary and a
 closing frame; with f = 2 (just above the threshold) it does not fire (the run goes on until
-stopped by ``max_steps``).
+stopped by ``max_steps``). (``tests/fem/test_cutting.py`` forces the guard differently, raising
+the threshold above 1 so that it fires before the first step.)
 """
 
 import pytest
