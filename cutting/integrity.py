@@ -7,10 +7,12 @@ by hand, bytes that are not text. :func:`check_run` reads a finished folder stri
 :class:`DamagedResult` naming the first file that is not what the format says:
 
 - ``summary.json`` — UTF-8 JSON whose top level is an object with a ``status``;
-- ``history.csv`` (when present) — UTF-8 CSV, a header with ``time [s]`` first, then rows of
+- ``scene.toml``, ``history.csv`` and ``frames.pvd`` present (:data:`FINISHED_FILES`; the
+  scene file is read where it is used, by :func:`cutting.scene.load`, whose errors name it);
+- ``history.csv`` — UTF-8 CSV, a header with ``time [s]`` first, then rows of
   as many numbers as the header has columns, the last one ending in a newline (a torn last row
   is a killed run's history: acceptable while a run is unfinished, damage once it finished);
-- ``frames.pvd`` (when present) — XML whose data sets name files that exist, the last of which
+- ``frames.pvd`` — XML whose data sets name files that exist, the last of which
   reads as VTK (:func:`read_vtu`, also the reader of :func:`studies.frames.read_frame`).
 
 The reads that tolerate an unfinished run (:func:`cutting.results.read_history` drops a torn
@@ -26,6 +28,9 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from .errors import SceneError
+
+#: the files :meth:`cutting.results.RunFolder.start` writes: a finished folder has each of them
+FINISHED_FILES = ("scene.toml", "history.csv", "frames.pvd")
 
 
 class DamagedResult(SceneError):
@@ -127,12 +132,14 @@ def check_run(folder) -> dict | None:
     summ = read_summary(folder)
     if summ is None:
         return None
-    if (folder / "history.csv").exists():
-        rows = check_history(folder / "history.csv")
-        t = summ.get("time")
-        if rows == 0 and isinstance(t, float) and math.isfinite(t) and t > 0:
-            raise _damaged(folder / "history.csv", "no rows, but the summary says the run "
-                                                   f"reached t = {t:.6g} s")
-    if (folder / "frames.pvd").exists():
-        check_frames(folder)
+    for name in FINISHED_FILES:
+        if not (folder / name).is_file():
+            raise _damaged(folder / name, "missing (a finished run folder has scene.toml, "
+                                          "history.csv and frames.pvd)")
+    rows = check_history(folder / "history.csv")
+    t = summ.get("time")
+    if rows == 0 and isinstance(t, float) and math.isfinite(t) and t > 0:
+        raise _damaged(folder / "history.csv", "no rows, but the summary says the run "
+                                               f"reached t = {t:.6g} s")
+    check_frames(folder)
     return summ

@@ -13,6 +13,14 @@ from cutting.driver import ResumeError
 STEP_S = 0.05
 
 
+def _folder(out, scene, method):
+    """The files every finished run folder has (:data:`cutting.integrity.FINISHED_FILES`):
+    scene.toml, a history with its t = 0 row, an empty frame series."""
+    folder = results.RunFolder(out).start(scene, method)
+    folder.history_row({"time": 0.0})
+    folder.close()
+
+
 def run(scene, method, out, *, resume=False, progress=False):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -24,6 +32,7 @@ def run(scene, method, out, *, resume=False, progress=False):
     with open(out / "calls.log", "a") as f:
         f.write(f"start resume={resume} from={start}\n")
     n = scene.outputs.frames
+    _folder(out, scene, method)
     for k in range(start, n):
         time.sleep(STEP_S)
         results.write_json_atomic(ck, {"step": k + 1})
@@ -42,6 +51,7 @@ def run_converging(scene, method, out, *, resume=False, progress=False):
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "calls.log", "a") as f:
         f.write("run\n")
+    _folder(out, scene, method)
     n = scene.resolution.cells_across_t0
     p = 1.5 if method == "sph" else 2.0
     fc = 100e3 + 80e3 * n**-p

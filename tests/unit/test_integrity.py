@@ -27,6 +27,10 @@ def test_good_history_and_summary(tmp_path):
     assert integrity.check_history(tmp_path / "history.csv") == 2
     assert integrity.check_run(tmp_path) is None  # no summary: unfinished, not damaged
     (tmp_path / "summary.json").write_text('{"status": "complete", "time": 1e-6}')
+    with pytest.raises(integrity.DamagedResult, match="scene.toml: damaged result file: missing"):
+        integrity.check_run(tmp_path)  # a finished run folder has all its files
+    (tmp_path / "scene.toml").write_text('name = "x"\n')
+    (tmp_path / "frames.pvd").write_text("<VTKFile><Collection/></VTKFile>")
     assert integrity.check_run(tmp_path)["status"] == "complete"
 
 
