@@ -17,7 +17,11 @@
     cutbench demo                        validate and summarise every built-in scene
 
 ``validate`` and ``show`` take ``--set key.path=value`` (repeatable) and ``--method sph|fem``.
-Bad input gives one line naming the file and the key, and exit status 2; no traceback.
+Bad input gives one line naming the file and the key, and exit status 2; no traceback: a scene
+file or ``--set`` text that is not UTF-8, a damaged file of a finished run given to ``plot``, a
+``--resume`` checkpoint of another method, resolution or scene. A damaged case in the study
+cache is moved aside and computed again by ``study``/``report``; with ``--report-only`` it is
+such an error (``studies/cache.py``).
 """
 
 from __future__ import annotations
@@ -135,10 +139,13 @@ def cmd_run(args) -> int:
 
 def _read_run(run):
     """(last frame, history, summary) of the run folder ``run``; a file that cannot be read
-    (not text, truncated, not its format) is one error naming it."""
-    from cutting import results
+    (not text, truncated, not its format) is one error naming it: a finished run's files are
+    read strictly (:func:`cutting.integrity.check_run`), an unfinished run's frames too."""
+    from cutting import integrity, results
     from studies.frames import last_frame
 
+    if integrity.check_run(run) is None and (run / "frames.pvd").exists():
+        integrity.check_frames(run)
     path = run / "frames.pvd"
     try:
         fr = last_frame(run)

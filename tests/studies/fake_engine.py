@@ -1,5 +1,7 @@
 """A stand-in engine for runner tests: ``outputs.frames`` steps of ``STEP_S`` seconds each,
-a checkpoint after every step, a line in ``calls.log`` per call, a valid summary at the end."""
+a checkpoint after every step, a line in ``calls.log`` per call, a valid summary at the end; a
+checkpoint that does not read is refused with :class:`cutting.driver.ResumeError`, as the
+real driver refuses one."""
 
 import json
 import os
@@ -7,19 +9,32 @@ import time
 from pathlib import Path
 
 from cutting import results
+from cutting.driver import ResumeError
 
 STEP_S = 0.05
+
+
+def _folder(out, scene, method):
+    """The files every finished run folder has (:data:`cutting.integrity.FINISHED_FILES`):
+    scene.toml, a history with its t = 0 row, an empty frame series."""
+    folder = results.RunFolder(out).start(scene, method)
+    folder.history_row({"time": 0.0})
+    folder.close()
 
 
 def run(scene, method, out, *, resume=False, progress=False):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ck = out / "checkpoint.json"
-    start = json.loads(ck.read_text())["step"] if (resume and ck.exists()) else 0
+    try:
+        start = json.loads(ck.read_text())["step"] if (resume and ck.exists()) else 0
+    except (UnicodeDecodeError, ValueError, KeyError):  # as the driver refuses a damaged one
+        raise ResumeError("the checkpoint does not read", file=str(ck)) from None
     with open(out / "calls.log", "a") as f:
         f.write(f"start resume={resume} from={start}\n")
     (out / "pid").write_text(str(os.getpid()))  # the process running it (worker-kill tests)
     n = scene.outputs.frames
+    _folder(out, scene, method)
     for k in range(start, n):
         time.sleep(STEP_S)
         results.write_json_atomic(ck, {"step": k + 1})
@@ -38,6 +53,7 @@ def run_converging(scene, method, out, *, resume=False, progress=False):
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "calls.log", "a") as f:
         f.write("run\n")
+    _folder(out, scene, method)
     n = scene.resolution.cells_across_t0
     p = 1.5 if method == "sph" else 2.0
     fc = 100e3 + 80e3 * n**-p
