@@ -11,6 +11,9 @@
                                          run a study's missing cases and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index)
     cutbench demo                        validate and summarise every built-in scene
+    cutbench lobes FORCE_MODEL.json --rake A --fn HZ --zeta Z --k N/M [--dof feed|DEG] [--out STEM]
+                                         stability lobes (regenerative chatter, orthogonal turning,
+                                         one tool mode) from a force_model study: STEM.png + .csv
 
 ``validate`` and ``show`` take ``--set key.path=value`` (repeatable) and ``--method sph|fem``.
 Bad input gives one line naming the file and the key, and exit status 2; no traceback.
@@ -236,6 +239,16 @@ def cmd_demo(args) -> int:
     return 0
 
 
+def cmd_lobes(args) -> int:
+    from studies.lobes_plot import write_lobes
+
+    r = write_lobes(args.model, args.rake, args.fn_hz, args.zeta, args.k, dof=args.dof, out=args.out,
+                    n_lobes=args.lobes)
+    print(f"K_θ {r['K_theta'] * 1e-6:.4g} N/mm², b_lim,min {r['b_lim_min_m'] * 1e3:.4g} mm at "
+          f"{r['chatter_hz_at_min']:.5g} Hz; {r['png']}, {r['csv']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cutbench", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -276,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
         q = sub.add_parser(name, help=helptext)
         if name == "study":
             q.add_argument("name", help="fig2, fig3, fig4, fig5, fig6, fig7, accuracy_cost, "
-                                        "effect_cost, theory")
+                                        "effect_cost, force_model, theory")
         q.add_argument("--level", choices=("quick", "full"), default="quick")
         q.add_argument("--jobs", type=int, default=1, help="cases run in parallel")
         q.add_argument("--cache", default="runs/cache", help="result cache (default runs/cache)")
@@ -288,6 +301,18 @@ def build_parser() -> argparse.ArgumentParser:
         fn=cmd_effects)
     sub.add_parser("demo", help="validate and summarise every built-in scene").set_defaults(
         fn=cmd_demo)
+    q = sub.add_parser("lobes", help="stability lobes of a force model (studies/lobes.py)")
+    q.add_argument("model", help="force_model.json of the force_model study")
+    q.add_argument("--rake", type=float, required=True, help="rake angle [deg]")
+    q.add_argument("--fn", type=float, required=True, dest="fn_hz", metavar="HZ",
+                   help="natural frequency of the mode [Hz]")
+    q.add_argument("--zeta", type=float, required=True, help="damping ratio of the mode")
+    q.add_argument("--k", type=float, required=True, help="modal stiffness [N/m]")
+    q.add_argument("--dof", default="feed", help="mode direction: 'feed' (chip-thickness "
+                   "direction, K = Kfc; default) or degrees from it toward the cutting speed")
+    q.add_argument("--lobes", type=int, default=6, help="lobes n = 0 .. N-1 (default 6)")
+    q.add_argument("--out", help="output stem (default lobes_rake<A> beside the model)")
+    q.set_defaults(fn=cmd_lobes)
     return p
 
 
