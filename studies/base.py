@@ -138,6 +138,9 @@ class Study:
     title = ""
     figure = ""  # the report's caption of the figure reproduced (or '' for extensions)
     methods: tuple[str, ...] = ("sph",)
+    #: False: built only by ``cutbench study NAME`` (too costly for ``cutbench report``, i.e.
+    #: ``make demo``); the index still links its folder
+    in_report: bool = True
 
     def cases(self, level: str) -> list[Case]:
         raise NotImplementedError

@@ -9,7 +9,8 @@
     cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
     cutbench study NAME --level quick|full [--jobs N]
                                          run a study's missing cases and write reports/NAME/
-    cutbench report --level quick|full   every study, then reports/README.md (the index)
+    cutbench report --level quick|full   every study, then reports/README.md (the index); a study
+                                         marked in_report = False (force_model) only via `study`
     cutbench demo                        validate and summarise every built-in scene
     cutbench lobes FORCE_MODEL.json --rake A --fn HZ --zeta Z --k N/M [--dof feed|DEG] [--out STEM]
                                          stability lobes (regenerative chatter, orthogonal turning,

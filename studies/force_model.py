@@ -137,6 +137,9 @@ class ForceModel(Study):
     name = "force_model"
     title = "Cutting-force model for machine-tool dynamics: Ktc, Kte, Kfc, Kfe per rake"
     figure = ""
+    #: 16 cases (about 3 min on 2 cores at the quick level): built by ``cutbench study
+    #: force_model``, not by ``cutbench report`` / ``make demo``
+    in_report = False
 
     @staticmethod
     def case(level, rake, t0_in):

@@ -15,5 +15,5 @@ def studies() -> dict:
     core = [Fig2(), Fig3(), Fig4(), Fig5(), Fig6(), Fig7(), AccuracyCost(), EffectCost(),
             ForceModel()]
     out = {s.name: s for s in core}
-    out["theory"] = TheoryStudy(core)
+    out["theory"] = TheoryStudy([s for s in core if s.in_report])
     return out

@@ -1,5 +1,7 @@
 """``cutbench report``: every study at one level, then ``reports/README.md``, the index that
-puts the report's figure captions beside the reproduced figures."""
+puts the report's figure captions beside the reproduced figures. A study with
+``in_report = False`` (:class:`studies.base.Study`) is not built here, only linked: it is built
+by ``cutbench study NAME``."""
 
 from __future__ import annotations
 
@@ -16,6 +18,8 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
     reg = studies()
     heads = {}
     t0 = time.perf_counter()
+    skipped = {n: st for n, st in reg.items() if not st.in_report}
+    reg = {n: st for n, st in reg.items() if st.in_report}
     for k, (name, st) in enumerate(reg.items()):
         print(f"[report {k + 1}/{len(reg)}] {name}: {st.title}", file=sys.stderr, flush=True)
         heads[name] = (report_study(st, level, root=root, reports=reports) if report_only
@@ -29,6 +33,9 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
     for name, st in reg.items():
         cap = st.figure or f"— ({st.title})"
         lines.append(f"| {name} | {cap} | [{name}/README.md]({name}/README.md) |")
+    for name, st in skipped.items():
+        lines.append(f"| {name} | — ({st.title}; not built here: `cutbench study {name} "
+                     f"--level {level}`) | [{name}/README.md]({name}/README.md) |")
     lines.append("")
     Path(reports).mkdir(parents=True, exist_ok=True)
     (Path(reports) / "README.md").write_text("\n".join(lines))

@@ -168,3 +168,36 @@ def test_lobes_command_bad_input_one_line_exit_2(built, extra, key):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     (line,) = r.stderr.strip().splitlines()
     assert key in line
+
+
+def test_report_builds_only_studies_in_report(tmp_path, monkeypatch):
+    """``cutbench report`` (make demo) skips a study with ``in_report = False`` and links it
+    in the index with the command that builds it; force_model is such a study, and the theory
+    study does not take its cases in."""
+    from studies import registry, report
+    from studies.base import Study
+
+    class Cheap(Study):
+        name, title = "cheap", "Cheap"
+
+        def cases(self, level):
+            return []
+
+        def write(self, rep, done, root, level):
+            return {"ok": 1}
+
+    class Costly(Cheap):
+        name, title, in_report = "costly", "Costly", False
+
+        def cases(self, level):
+            raise AssertionError("a study not in the report was built")
+
+    monkeypatch.setattr(report, "studies", lambda: {"cheap": Cheap(), "costly": Costly()})
+    heads = report.build_all("quick", root=tmp_path / "c", reports=tmp_path / "r")
+    assert heads == {"cheap": {"ok": 1}}
+    index = (tmp_path / "r" / "README.md").read_text()
+    assert "`cutbench study costly --level quick`" in index and "costly/README.md" in index
+    reg = registry.studies()
+    assert not reg["force_model"].in_report
+    theory_scenes = {c.scene.name for c in reg["theory"].cases("quick")}
+    assert not any(n.startswith("force-") for n in theory_scenes)
