@@ -4,6 +4,7 @@ force plots and one stability-lobe diagram (:mod:`studies.lobes_plot`)."""
 
 from __future__ import annotations
 
+from cutting.errors import SceneError
 from studies.force_fit import Z95
 from studies.force_model import HANDBOOK, MIN_POINTS, RES, T0_IN, plot_forces
 
@@ -69,6 +70,7 @@ def write_report(rep, per_rake, model, path, level):
     rep.table("specific_energy", ["rake", "u = Fc/(b t0) at t0 = 0.25 mm, N·m/mm³ [95 %]",
                                   "handbook, aluminium alloys", "Merchant + hardening"], rows,
               caption=f"Specific cutting energy beside the handbook ({HANDBOOK['source']})")
+    _comparison(rep, model)
     rows = []
     for r in per_rake:
         for p in r["points"]:
@@ -103,6 +105,39 @@ def write_report(rep, per_rake, model, path, level):
     _lobe_example(rep, model, path)
 
 
+def _where(ci, lo, hi):
+    """Where an interval lies against the range [lo, hi]."""
+    if ci[1] < lo:
+        return "below"
+    if ci[0] > hi:
+        return "above"
+    return "overlaps"
+
+
+def _comparison(rep, model):
+    """Simulated over Merchant-with-hardening coefficients, the edge share of Fc at the
+    handbook t0, and where the specific energy's interval lies against the handbook range."""
+    lo, hi = HANDBOOK["u_N_m_per_mm3"]
+    h = HANDBOOK["t0_mm"] * 1e-3
+    rows = []
+    for r in model["rakes"]:
+        si, mh = r["SI"], r["merchant_hardening_SI"]
+        u = r["specific_energy_at_handbook_t0"]
+        fc = si["Ktc"]["value"] * h + si["Kte"]["value"]
+        rows.append([f"{r['rake_deg']:+d}°", si["Ktc"]["value"] / mh["Ktc"],
+                     si["Kfc"]["value"] / mh["Kfc"] if mh["Kfc"] else None,
+                     100 * si["Kte"]["value"] / fc if fc else None,
+                     "yes" if si["Kte"]["ci95"][0] <= 0 <= si["Kte"]["ci95"][1] else "no",
+                     "yes" if si["Kfe"]["ci95"][0] <= 0 <= si["Kfe"]["ci95"][1] else "no",
+                     _where(u["ci95"], lo, hi)])
+    rep.table("comparison", ["rake", "Ktc / Merchant+hardening", "Kfc / Merchant+hardening",
+                             "Kte share of Fc at 0.25 mm, %", "Kte interval holds 0",
+                             "Kfe interval holds 0", f"u interval vs handbook {lo:g}–{hi:g}"],
+              rows, caption="Credibility checks: the simulated coefficients over Merchant's "
+                            "with hardening; the edge terms against the similarity argument "
+                            "(zero for a sharp tool); the specific energy against the handbook")
+
+
 def _lobe_example(rep, model, path):
     from studies.lobes_plot import write_lobes
 
@@ -111,15 +146,20 @@ def _lobe_example(rep, model, path):
     if lo is None or not lo <= ex["rake_deg"] <= hi:
         rep.text(f"No lobe example: rake {ex['rake_deg']:g}° is outside the validity range.")
         return
-    res = write_lobes(path, ex["rake_deg"], ex["fn"], ex["zeta"], ex["k"], dof=ex["dof"],
-                      out=rep.folder / "lobes_example")
+    try:
+        res = write_lobes(path, ex["rake_deg"], ex["fn"], ex["zeta"], ex["k"], dof=ex["dof"],
+                          out=rep.folder / "lobes_example")
+    except SceneError as exc:
+        rep.text(f"No lobe example: {exc}")
+        return
+    sign = "+" if res["K_theta"] > 0 else "−"
     rep.text("## One use: a stability-lobe diagram")
     rep.text()
     rep.text(f"`cutbench lobes reports/force_model/force_model.json --rake {ex['rake_deg']:g} "
              f"--fn {ex['fn']:g} --zeta {ex['zeta']:g} --k {ex['k']:g} --dof {ex['dof']}` "
              "(regenerative chatter in orthogonal turning, one mode along the chip-thickness "
              "direction; derivation in `studies/lobes.py`): K_θ = Kfc = "
-             f"{res['K_theta'] * 1e-6:.4g} N/mm², b_lim,min = 2kζ(1+ζ)/K_θ = "
+             f"{res['K_theta'] * 1e-6:.4g} N/mm², b_lim,min = 2kζ(1{sign}ζ)/|K_θ| = "
              f"{res['b_lim_min_m'] * 1e3:.3g} mm at a chatter frequency of "
              f"{res['chatter_hz_at_min']:.5g} Hz. Data: [lobes_example.csv](lobes_example.csv).")
     rep.text()
