@@ -74,3 +74,24 @@ def kienzle(t0_mm, fc_n_per_mm, se_n_per_mm) -> dict:
     return {"kc11": math.exp(fit["intercept"]), "kc11_ci95": (math.exp(lo), math.exp(hi)),
             "mc": 1.0 - fit["slope"], "mc_se": fit["slope_se"], "mc_ci95": (1.0 - s_hi, 1.0 - s_lo),
             "birge_ratio": fit["birge_ratio"], "n": fit["n"]}
+
+
+#: relative agreement of Fc/t0 and Ft/t0 under which two runs count as one (:func:`replicas`)
+REPLICA_REL = 1e-6
+
+
+def replicas(t0, fc, ft, rel: float = REPLICA_REL) -> list[int]:
+    """For each run, how many runs (itself included) are its dimensionless replicas:
+    ``|Fc_i/t0_i − Fc_j/t0_j|`` and ``|Ft_i/t0_i − Ft_j/t0_j|`` both within ``rel`` ×
+    max(|Fc/t0|, |Ft/t0|). Geometrically similar runs of a problem without a length scale
+    whose history is not chaotic agree to round-off: k such copies carry the information of
+    one run, so a fit gives each a standard error × √k (their weights sum to one run's)."""
+    fc_t = np.asarray(fc, dtype=float) / np.asarray(t0, dtype=float)
+    ft_t = np.asarray(ft, dtype=float) / np.asarray(t0, dtype=float)
+    scale = np.maximum(np.abs(fc_t), np.abs(ft_t))
+    out = []
+    for i in range(len(fc_t)):
+        tol = rel * scale[i]
+        same = (np.abs(fc_t - fc_t[i]) <= tol) & (np.abs(ft_t - ft_t[i]) <= tol)
+        out.append(int(same.sum()))
+    return out

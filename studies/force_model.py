@@ -24,8 +24,10 @@ forces ×2 bit for bit: ``tests/invariants/test_scale_invariance.py``). A fitted
 therefore measures only the scatter between runs; real edge forces come from the edge radius,
 rate and temperature, which these scenes leave out. Because a power-of-two ratio of t0 would
 repeat a run bit for bit, no two values of :data:`T0_IN` differ by one: the four cases of a
-rake are four realisations of one dimensionless problem, perturbed at round-off, whose chaotic
-force histories diverge within the first 10 % of the travel.
+rake are one dimensionless problem perturbed at round-off. Where its force history is chaotic
+they diverge early (at +30° within the first 6 % of the travel) and are independent
+realisations, whose scatter the fit's Birge ratio measures; where it is not, they agree to
+round-off and count as one run (:func:`studies.force_fit.replicas`; ``independent_runs``).
 
 Only runs with a steady window (``steady`` in ``summary.json``) are fitted; the others are
 listed with their ``steady_reason``. A rake with fewer than 3 steady cases is not fitted and
@@ -47,7 +49,7 @@ from cutting.units import INCH, LBF_PER_IN, PSI
 from studies import plots
 from studies.base import Study, level_scene, provenance
 from studies.force_api import COEFFS, FORMAT, load  # noqa: F401  (load: the public API)
-from studies.force_fit import Z95, kienzle, weighted_line
+from studies.force_fit import Z95, kienzle, replicas, weighted_line
 from studies.runner import Case
 
 BASE = "baseline"
@@ -56,11 +58,12 @@ T0_IN = (0.002, 0.0045, 0.0095, 0.020)
 RAKES_DEG = (-30, -10, 10, 30)
 RES = {"quick": 4, "full": 12}
 MIN_POINTS = 3
-#: Groover, *Fundamentals of Modern Manufacturing*, table of specific energy for sharp tools
-#: at t0 = 0.25 mm: aluminium 0.7, aluminium alloys 0.8 N·m/mm³
+#: Groover, *Fundamentals of Modern Manufacturing*, the table of specific energy for sharp tools
+#: at t0 = 0.25 mm: aluminium and its alloys 0.7–0.8 N·m/mm³ (measured cuts: they include the
+#: edge, rate and temperature effects the scenes leave out)
 HANDBOOK = {"u_N_m_per_mm3": (0.7, 0.8), "t0_mm": 0.25,
             "source": "Groover, Fundamentals of Modern Manufacturing: specific energy of "
-                      "aluminium and aluminium alloys, sharp tools, t0 = 0.25 mm"}
+                      "aluminium alloys, sharp tools, t0 = 0.25 mm"}
 UNITS_SI = {"Ktc": "N/m^2", "Kte": "N/m", "Kfc": "N/m^2", "Kfe": "N/m"}
 UNITS_IP = {"Ktc": "lbf/in^2", "Kte": "lbf/in", "Kfc": "lbf/in^2", "Kfe": "lbf/in"}
 TO_IP = {"Ktc": 1 / PSI, "Kte": 1 / LBF_PER_IN, "Kfc": 1 / PSI, "Kfe": 1 / LBF_PER_IN}
@@ -104,10 +107,13 @@ def _coef(value, se, ci):
 def fit_rake(points: list[dict]) -> dict:
     """The fits of one rake from its usable points ``{"t0_m", "Fc", "Fc_se", "Ft", "Ft_se"}``
     (SI, per unit width): the coefficients with intervals, the fit checks, Kienzle and the
-    specific energy at the handbook's t0 with its interval."""
+    specific energy at the handbook's t0 with its interval. Dimensionless replicas
+    (:func:`studies.force_fit.replicas`) count once: k copies each get se × √k."""
     t0 = np.array([p["t0_m"] for p in points])
-    fc = weighted_line(t0, [p["Fc"] for p in points], [p["Fc_se"] for p in points])
-    ft = weighted_line(t0, [p["Ft"] for p in points], [p["Ft_se"] for p in points])
+    k = np.sqrt(replicas(t0, [p["Fc"] for p in points], [p["Ft"] for p in points]))
+    fc = weighted_line(t0, [p["Fc"] for p in points], k * [p["Fc_se"] for p in points])
+    ft = weighted_line(t0, [p["Ft"] for p in points], k * [p["Ft_se"] for p in points])
+    n_ind = round(float(np.sum(1.0 / k**2)))
     si = {"Ktc": _coef(fc["slope"], fc["slope_se"], fc["slope_ci95"]),
           "Kte": _coef(fc["intercept"], fc["intercept_se"], fc["intercept_ci95"]),
           "Kfc": _coef(ft["slope"], ft["slope_se"], ft["slope_ci95"]),
@@ -118,7 +124,7 @@ def fit_rake(points: list[dict]) -> dict:
     g = np.array([1.0, 1.0 / h])
     u = fc["slope"] + fc["intercept"] / h
     u_se = math.sqrt(float(g @ np.array(fc["cov"]) @ g)) * max(1.0, fc["birge_ratio"] or 1.0)
-    out = {"n_points": len(points), "SI": si, "inch_pound": ip,
+    out = {"n_points": len(points), "independent_runs": n_ind, "SI": si, "inch_pound": ip,
            "fit": {q: {k: f[k] for k in ("chi2", "dof", "birge_ratio")}
                    for q, f in (("Fc", fc), ("Ft", ft))},
            "specific_energy_at_handbook_t0": {
@@ -126,7 +132,7 @@ def fit_rake(points: list[dict]) -> dict:
                "ci95": [(u - Z95 * u_se) * 1e-9, (u + Z95 * u_se) * 1e-9]}}
     if all(p["Fc"] > 0 for p in points):
         kz = kienzle(t0 * 1e3, [p["Fc"] * 1e-3 for p in points],
-                     [p["Fc_se"] * 1e-3 for p in points])
+                     k * [p["Fc_se"] * 1e-3 for p in points])
         out["kienzle"] = {"b_mm": 1.0, "kc11_N_per_mm2": kz["kc11"],
                           "kc11_ci95": list(kz["kc11_ci95"]), "mc": kz["mc"],
                           "mc_ci95": list(kz["mc_ci95"]), "birge_ratio": kz["birge_ratio"]}
@@ -137,8 +143,8 @@ class ForceModel(Study):
     name = "force_model"
     title = "Cutting-force model for machine-tool dynamics: Ktc, Kte, Kfc, Kfe per rake"
     figure = ""
-    #: 16 cases (about 3 min on 2 cores at the quick level): built by ``cutbench study
-    #: force_model``, not by ``cutbench report`` / ``make demo``
+    #: 16 cases (quick: 560 s at --jobs 1 on a shared 2-core machine, about 11 s of CPU a
+    #: case): built by ``cutbench study force_model``, not by ``cutbench report`` / ``make demo``
     in_report = False
 
     @staticmethod
@@ -249,35 +255,49 @@ def write_csv(model: dict, path) -> None:
 
 
 def plot_forces(rep, per_rake, name="force_model_forces.png"):
-    """Fc and Ft vs t0 per rake: steady points (±1.96 se), the fits, Merchant with hardening,
-    and the runs without a steady window (open, last-window values, not fitted)."""
-    fig, axes = plots.figure(len(per_rake), 1, width=3.8, height=3.4)
-    for ax, r in zip(axes[0], per_rake, strict=True):
-        for q, col in (("Fc", "#1f77b4"), ("Ft", "#d62728")):
-            p = r["points"]
-            if p:
-                ax.errorbar([x["t0_m"] * 1e3 for x in p], [x[q] * 1e-3 for x in p],
-                            yerr=[Z95 * x[f"{q}_se"] * 1e-3 for x in p], fmt="o", color=col,
-                            ms=4, capsize=2, label=f"{q} steady")
-            bad = [x for x in r["unusable"] if x.get(f"last_window_{q}") is not None]
-            if bad:
-                ax.plot([x["t0_m"] * 1e3 for x in bad], [x[f"last_window_{q}"] * 1e-3 for x in bad],
-                        "o", mfc="none", color=col, ms=5, label=f"{q} not steady (not fitted)")
-            xs = np.linspace(0, max(T0_IN) * INCH, 20)
-            if r["fit"]:
+    """Per rake (columns): Fc and Ft vs t0 (top) and the specific forces Fc/t0, Ft/t0 vs t0
+    (bottom, where similarity shows as a flat line): steady points (±1.96 se), the fits,
+    Merchant with hardening, and the runs without a steady window (open, last-window values,
+    not fitted)."""
+    fig, axes = plots.figure(len(per_rake), 2, width=3.8, height=3.0)
+    xs = np.geomspace(min(T0_IN) * INCH, max(T0_IN) * INCH, 40)
+    for j, r in enumerate(per_rake):
+        for row, per_t0 in ((0, False), (1, True)):
+            ax = axes[row, j]
+            for q, col in (("Fc", "#1f77b4"), ("Ft", "#d62728")):
                 k, e = ("Ktc", "Kte") if q == "Fc" else ("Kfc", "Kfe")
-                si = r["fit"]["SI"]
-                ax.plot(xs * 1e3, (si[k]["value"] * xs + si[e]["value"]) * 1e-3, "-", color=col,
-                        lw=1, label=f"{q} fit")
-            mk = r["merchant_hardening"]["Ktc" if q == "Fc" else "Kfc"]
-            ax.plot(xs * 1e3, mk * xs * 1e-3, "--", color=col, lw=0.8, alpha=0.7,
-                    label=f"{q} Merchant + hardening")
-        ax.set_title(f"rake {r['rake_deg']:+d}°", fontsize=10)
-        ax.set_xlabel("t0 [mm]")
-        ax.grid(alpha=0.3)
+                div = (lambda t: t * 1e3) if per_t0 else (lambda t: 1.0)  # N/mm², N/mm
+                pts = [(x["t0_m"], x[q], x[f"{q}_se"]) for x in r["points"]]
+                pts += [(x["t0_m"], x[f"last_window_{q}"], None) for x in r["unusable"]
+                        if x.get(f"last_window_{q}") is not None]
+                for t, f, se in pts:
+                    ax.errorbar([t * 1e3], [f * 1e-3 / div(t)],
+                                yerr=None if se is None else [Z95 * se * 1e-3 / div(t)],
+                                fmt="o", color=col, mfc=col if se is not None else "none",
+                                ms=4, capsize=2)
+                if r["fit"]:
+                    si = r["fit"]["SI"]
+                    f = si[k]["value"] * xs + si[e]["value"]
+                    ax.plot(xs * 1e3, f * 1e-3 / div(xs), "-", color=col, lw=1,
+                            label=f"{q}: fit {k}·t0 + {e}")
+                mk = r["merchant_hardening"][k]
+                ax.plot(xs * 1e3, mk * xs * 1e-3 / div(xs), "--", color=col, lw=0.8, alpha=0.7,
+                        label=f"{q}: Merchant + hardening")
+            if per_t0:
+                ax.set_xscale("log")
+                ax.set_xticks([0.05, 0.1, 0.2, 0.5], ["0.05", "0.1", "0.2", "0.5"])
+                ax.xaxis.set_minor_formatter(plots.matplotlib.ticker.NullFormatter())
+            ax.set_xlabel("t0 [mm]")
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(f"rake {r['rake_deg']:+d}°" + ("" if r["fit"] else
+                             " (no steady window: not fitted)"), fontsize=9)
     axes[0, 0].set_ylabel("force per unit width [N/mm]")
-    axes[0, 0].legend(fontsize=6)
-    plots.save(fig, rep.figure(name, "Steady Fc (blue) and Ft (red) per unit width vs t0 per "
-                               "rake, error bars ±1.96 standard errors; lines: the weighted fits; "
-                               "dashed: Merchant with hardening; open: runs without a steady "
-                               "window (last-window mean, not fitted)"))
+    axes[1, 0].set_ylabel("force / (b t0) [N/mm²]")
+    axes[0, -1].legend(fontsize=6)
+    plots.save(fig, rep.figure(name, "Top: steady Fc (blue) and Ft (red) per unit width vs t0 per "
+                               "rake; bottom: the same divided by t0 (flat for a model without a "
+                               "length scale). Filled: steady, error bars ±1.96 standard "
+                               "errors; open: runs without a steady window (last-window mean, "
+                               "not fitted); lines: the weighted fits; dashed: Merchant with "
+                               "hardening"))

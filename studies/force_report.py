@@ -31,10 +31,13 @@ def write_report(rep, per_rake, model, path, level):
              "has no length of its own, so Fc/t0 and Ft/t0 cannot depend on t0: in this model "
              "Kte = Kfe = 0 and Kienzle's mc = 0 exactly, and the engine keeps it bit for bit "
              "(a run at 2 t0 gives twice the forces: `tests/invariants/test_scale_invariance.py`). "
-             "The four t0 of a rake are four realisations of one dimensionless problem, "
-             "differing at round-off; their scatter is the run-to-run spread of a chaotic force "
-             "history, larger than each run's batch-means standard error (the Birge ratio "
-             "√(χ²/ν) below), and the intervals are widened by it (PDG scale factor). Real edge "
+             "The four t0 of a rake are one dimensionless problem perturbed at round-off: where "
+             "the force history is chaotic they diverge early and are independent realisations, "
+             "whose scatter — the run-to-run spread, which each run's batch-means standard error "
+             "does not contain — the Birge ratio √(χ²/ν) measures and the intervals are widened "
+             "by (PDG scale factor); where it is not, they agree to round-off and count as one "
+             "run (column 'independent runs': copies get their standard error × √k, and "
+             "with one independent run the run-to-run spread is not measured). Real edge "
              "forces come from the edge radius, rate and temperature, which the scenes leave "
              "out. The intervals are statistical only: they inherit the SPH discretisation error "
              "(the SPH force is not resolution-converged; see fig7 and accuracy_cost).")
@@ -43,7 +46,8 @@ def write_report(rep, per_rake, model, path, level):
     for r in model["rakes"]:
         si, fit = r["SI"], r["fit"]
         kz = r.get("kienzle") or {}
-        rows.append([f"{r['rake_deg']:+d}°", r["n_points"], _ci(si["Ktc"], 1e-6),
+        rows.append([f"{r['rake_deg']:+d}°", r["n_points"], r["independent_runs"],
+                     _ci(si["Ktc"], 1e-6),
                      _ci(si["Kte"], 1e-3), _ci(si["Kfc"], 1e-6), _ci(si["Kfe"], 1e-3),
                      fit["Fc"]["birge_ratio"], fit["Ft"]["birge_ratio"],
                      r["merchant_hardening_SI"]["Ktc"] * 1e-6,
@@ -51,7 +55,8 @@ def write_report(rep, per_rake, model, path, level):
                      f"{kz['kc11_N_per_mm2']:.4g}" if kz else None,
                      f"{kz['mc']:.3g} [{kz['mc_ci95'][0]:.3g}, {kz['mc_ci95'][1]:.3g}]"
                      if kz else None])
-    rep.table("coefficients", ["rake", "steady cases", "Ktc N/mm² [95 %]", "Kte N/mm [95 %]",
+    rep.table("coefficients", ["rake", "steady cases", "independent runs", "Ktc N/mm² [95 %]",
+                               "Kte N/mm [95 %]",
                                "Kfc N/mm² [95 %]", "Kfe N/mm [95 %]", "Birge Fc", "Birge Ft",
                                "Merchant + hardening Ktc N/mm²", "Merchant + hardening Kfc N/mm²",
                                "Kienzle kc1.1 N/mm²", "Kienzle mc [95 %]"], rows,

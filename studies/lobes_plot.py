@@ -63,7 +63,8 @@ def write_lobes(model_path, rake_deg: float, fn: float, zeta: float, k: float, *
     bmin, fmin = lb.b_lim_min(K, k, zeta, fn)
     stem = Path(out) if out else Path(model_path).with_name(f"lobes_rake{rake_deg:g}")
     stem.parent.mkdir(parents=True, exist_ok=True)
-    with open(stem.with_suffix(".csv"), "w", newline="") as f:
+    png, csv_path = stem.parent / f"{stem.name}.png", stem.parent / f"{stem.name}.csv"
+    with open(csv_path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["lobe", "spindle_rpm", "b_lim_mm", "chatter_hz", "epsilon_rad"])
         for L in lobe_list:
@@ -92,7 +93,6 @@ def write_lobes(model_path, rake_deg: float, fn: float, zeta: float, k: float, *
                  f"{math.degrees(theta):g}°: K_θ = {K * 1e-6:.4g} N/mm²", fontsize=8)
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
-    plots.save(fig, stem.with_suffix(".png"))
-    return {"K_theta": K, "b_lim_min_m": bmin, "chatter_hz_at_min": fmin,
-            "png": str(stem.with_suffix(".png")), "csv": str(stem.with_suffix(".csv")),
-            "coefficients": c}
+    plots.save(fig, png)
+    return {"K_theta": K, "b_lim_min_m": bmin, "chatter_hz_at_min": fmin, "png": str(png),
+            "csv": str(csv_path), "coefficients": c}

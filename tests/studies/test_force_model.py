@@ -155,6 +155,10 @@ def test_lobes_command_minimum_is_the_closed_form(built, tmp_path):
     assert float(rows[i]["chatter_hz"]) == pytest.approx(1200 * math.sqrt(1.08), rel=2.8e-4)
     assert out.with_suffix(".png").stat().st_size > 10_000
     assert {int(x["lobe"]) for x in rows} == set(range(6))
+    r = cutbench("lobes", str(folder / "force_model.json"), "--rake", "2.5", "--fn", "1200",
+                 "--zeta", "0.04", "--k", "3e7", "--lobes", "2")
+    assert r.returncode == 0, r.stderr
+    assert (folder / "lobes_rake2.5.csv").exists() and (folder / "lobes_rake2.5.png").exists()
 
 
 @pytest.mark.parametrize("extra, key", [(["--rake", "-25"], "rake"), (["--dof", "95"], "--dof"),
@@ -201,3 +205,19 @@ def test_report_builds_only_studies_in_report(tmp_path, monkeypatch):
     assert not reg["force_model"].in_report
     theory_scenes = {c.scene.name for c in reg["theory"].cases("quick")}
     assert not any(n.startswith("force-") for n in theory_scenes)
+
+
+def test_replica_runs_count_once_in_the_fit():
+    """Four runs with Fc/t0 and Ft/t0 equal to round-off (a non-chaotic dimensionless problem
+    at four t0) carry one run's information: the fit is the weighted line with each standard
+    error × √4, and reports one independent run."""
+    from studies.force_fit import weighted_line
+
+    t0 = [0.002 * INCH, 0.0045 * INCH, 0.0095 * INCH, 0.02 * INCH]
+    pts = [{"t0_m": t, "Fc": 9e8 * t, "Fc_se": 0.02 * 9e8 * t, "Ft": 3e8 * t,
+            "Ft_se": 0.03 * 3e8 * t} for t in t0]
+    fit = fmod.fit_rake(pts)
+    assert fit["independent_runs"] == 1
+    ref = weighted_line(t0, [p["Fc"] for p in pts], [2 * p["Fc_se"] for p in pts])
+    assert fit["SI"]["Ktc"]["se"] == pytest.approx(ref["slope_se"], rel=1e-12)
+    assert fit["SI"]["Ktc"]["value"] == pytest.approx(9e8, rel=1e-12)

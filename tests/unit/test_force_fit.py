@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from studies.force_fit import Z95, kienzle, weighted_line
+from studies.force_fit import Z95, kienzle, replicas, weighted_line
 
 
 def test_line_through_exact_points_and_closed_form_errors():
@@ -64,3 +64,12 @@ def test_kienzle_recovers_an_exact_power_law():
     assert kz["kc11_ci95"][0] < 800 < kz["kc11_ci95"][1]
     with pytest.raises(ValueError):
         kienzle(h, -fc, 0.01 * fc)
+
+
+def test_replicas_count_dimensionless_copies():
+    """Runs 1, 2, 4 have Fc/t0 = 9e8 and Ft/t0 = 3e8 to 1e-10 (copies of one dimensionless
+    run); run 3 differs by 1 %: group sizes 3, 3, 1, 3."""
+    t0 = np.array([1e-4, 2e-4, 3e-4, 5e-4])
+    fc = 9e8 * t0 * np.array([1, 1 + 1e-10, 1.01, 1 - 1e-10])
+    ft = 3e8 * t0
+    assert replicas(t0, fc, ft) == [3, 3, 1, 3]
