@@ -97,7 +97,7 @@ def b_lim_min(K: float, k: float, zeta: float, fn: float) -> tuple[float, float]
 
 
 def lobes(K: float, k: float, zeta: float, fn: float, *, n_lobes: int = 6,
-          n_freq: int = 4000, span: float = 3.0) -> list[dict]:
+          n_freq: int = 1000, span: float = 3.0) -> list[dict]:
     """The stability lobes n = 0 … n_lobes − 1.
 
     Chatter frequencies are sampled on the branch where ``K Re G < 0`` (above fn for K > 0,

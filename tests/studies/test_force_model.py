@@ -139,8 +139,8 @@ def test_lobes_command_minimum_is_the_closed_form(built, tmp_path):
     """``cutbench lobes`` at rake +10° (Kfc = 3e8 N/m² manufactured), one mode along the
     chip-thickness direction, fn 1200 Hz, ζ 0.04, k 3e7 N/m: the CSV's smallest b_lim is
     2kζ(1+ζ)/Kfc = 8.32 mm (the closed-form point is on the frequency grid; 9 digits in the
-    CSV), at fn √(1 + 2ζ) to within one step of the 4000-point geometric frequency grid over a
-    factor 3 (relative ln 3 / 4000 = 2.7e-4)."""
+    CSV), at fn √(1 + 2ζ) to within one step of the 1000-point geometric frequency grid over a
+    factor 3 (relative ln 3 / 1000 = 1.1e-3)."""
     _, folder = built
     out = tmp_path / "lobes"
     r = cutbench("lobes", str(folder / "force_model.json"), "--rake", "10", "--fn", "1200",
@@ -152,7 +152,7 @@ def test_lobes_command_minimum_is_the_closed_form(built, tmp_path):
     i = b.index(min(b))
     kfc = coefficients(10)["Kfc"]
     assert min(b) == pytest.approx(2 * 3e7 * 0.04 * 1.04 / kfc * 1e3, rel=1e-8)
-    assert float(rows[i]["chatter_hz"]) == pytest.approx(1200 * math.sqrt(1.08), rel=2.8e-4)
+    assert float(rows[i]["chatter_hz"]) == pytest.approx(1200 * math.sqrt(1.08), rel=1.1e-3)
     assert out.with_suffix(".png").stat().st_size > 10_000
     assert {int(x["lobe"]) for x in rows} == set(range(6))
     r = cutbench("lobes", str(folder / "force_model.json"), "--rake", "2.5", "--fn", "1200",
