@@ -76,7 +76,9 @@ def write_lobes(model_path, rake_deg: float, fn: float, zeta: float, k: float, *
     top = 6.0 * bmin * 1e3
     rpm_all = np.concatenate([L["spindle_rpm"] for L in lobe_list])
     lo_rpm = max(np.min(rpm_all), 1e-3)
-    hi_rpm = np.max(lobe_list[0]["spindle_rpm"][lobe_list[0]["b_lim_m"] * 1e3 <= top])
+    first = lobe_list[0]
+    hi_rpm = min(np.max(first["spindle_rpm"][first["b_lim_m"] * 1e3 <= top]),
+                 3.0 * first["spindle_rpm"][np.argmin(first["b_lim_m"])])
     for L in lobe_list:
         ax.plot(L["spindle_rpm"], L["b_lim_m"] * 1e3, lw=0.8, color="0.6")
     grid = np.geomspace(lo_rpm, hi_rpm, 3000)
