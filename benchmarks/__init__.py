@@ -1,1 +1,1 @@
-"""Performance harness (not timed tests): ``python -m benchmarks [sph|fem|rings|all]``."""
+"""Performance harness (not timed tests): ``python -m benchmarks [sph|fem|rings|effects|all]``."""

@@ -3,7 +3,8 @@
 A :class:`Study` names the report figure it reproduces, declares its cases for a level
 (``quick``: minutes on two cores; ``full``: the report's resolutions, hours) and writes its report
 folder from the cached results. Writing a report never runs a simulation: :func:`run_study`
-runs the missing cases first, :func:`report_study` only reads.
+runs the missing cases (and the study's own measurements, :meth:`Study.measure`) first,
+:func:`report_study` only reads.
 """
 
 from __future__ import annotations
@@ -146,6 +147,10 @@ class Study:
         """Fill the report from the finished cases; return headline numbers (for the index)."""
         raise NotImplementedError
 
+    def measure(self, level: str, root: Path) -> None:
+        """Measurements other than cases (e.g. a benchmark), run after the cases and stored
+        under ``root`` for :meth:`write` to read; none by default."""
+
 
 def provenance(study: Study, level: str, done: dict[Case, dict], root: Path) -> dict:
     return {
@@ -165,10 +170,12 @@ def provenance(study: Study, level: str, done: dict[Case, dict], root: Path) -> 
 
 def run_study(study: Study, level: str, *, jobs: int = 1, root=CACHE, reports=REPORTS,
               executor=None, run_fn: str = "studies.runner:run_one") -> dict:
-    """Run the missing cases of ``study`` at ``level``, then write its report."""
+    """Run the missing cases of ``study`` at ``level`` and its other measurements
+    (:meth:`Study.measure`), then write its report."""
     cases = study.cases(level)
     run_cases(cases, root, jobs=jobs, executor=executor, name=f"{study.name}/{level}",
               run_fn=run_fn)
+    study.measure(level, Path(root))
     return report_study(study, level, root=root, reports=reports)
 
 

@@ -2,12 +2,34 @@
 
 The ``baseline`` at one resolution, per method: every effect on, then each effect switched off
 in turn, with the effects that need it (:meth:`cutting.scene.Scene.without_effect`: switching
-off ``plasticity`` also drops ``failure`` and ``element_deletion``). Reported: time per step, its
-change against all-on, and the change of the steady Fc.
+off ``plasticity`` also drops ``failure`` and ``element_deletion``;
+:func:`studies.effect_timing.variants`).
+
+Two measurements, each where it is reliable:
+
+* **the change in Fc** comes from whole runs of every variant (the study's cases): the steady
+  Fc against all-on's. A run that ended before the end of travel (``failed``, ``distorted``)
+  shows the mean of the window before it stopped, marked. Without plasticity the workpiece is
+  linear elastic: the tool compresses it to tens of GPa and no chip forms, so that run ends
+  (SPH: particles pair up under the compression and are thrown out, the speed guard stops the
+  run; FE: a cell inverts) — its Fc is the elastic rise until then, not a cut;
+* **the cost per step** comes from a benchmark run after the cases
+  (:func:`studies.effect_timing.cached`): all variants of a method in one process, advanced to
+  the same tool position, timed in short blocks interleaved across the variants and repeated,
+  so that a change of machine load falls on all of them alike. Wall times of whole runs made
+  side by side (``--jobs 2``, other work on the machine) do not compare: on a loaded machine
+  "no plasticity" once ran 27 % slower than all on. The table and the plot give the median
+  and the quartiles over the rounds, and the load average at the start and the end.
+
+The benchmark is measured inside the study, at its level, and stored in the study cache under
+the scenes' hashes, the code versions and the timing parameters: it is remeasured exactly when
+the code it times changes, and ``--report-only`` reads it. ``python -m benchmarks effects``
+runs the same measurement by hand.
 """
 
 from __future__ import annotations
 
+from studies import effect_timing as et
 from studies import plots
 from studies.base import Study, dissipation, level_scene
 from studies.fig7 import SCENES
@@ -16,51 +38,101 @@ from studies.runner import Case
 RESOLUTION = {"quick": 6, "full": 16}
 
 
+def _iqr_ms(s):
+    return None if not s else f"{1e3 * s['q1']:.3g}–{1e3 * s['q3']:.3g}"
+
+
+def _pct(x):
+    return None if x is None else 100.0 * (x - 1.0)
+
+
 class EffectCost(Study):
     name = "effect_cost"
     title = "What each effect costs per step, and what it changes in Fc"
     methods = ("sph", "fem")
 
+    def __init__(self, measure_fn=et.measure):
+        self.measure_fn = measure_fn
+
+    def scenes(self, level) -> dict:
+        return {m: level_scene(SCENES[m], level, RESOLUTION[level]) for m in self.methods}
+
     def cases(self, level):
-        out = []
-        for m in self.methods:
-            base = level_scene(SCENES[m], level, RESOLUTION[level])
-            out.append(Case(base, m, "all on"))
-            for name in base.effects_for(m):
-                out.append(Case(base.without_effect(m, name), m, f"no {name}"))
-        return out
+        return [Case(s, m, label) for m, base in self.scenes(level).items()
+                for label, s in et.variants(base, m)]
+
+    def measure(self, level, root):
+        et.cached(root, self.scenes(level), level, self.measure_fn)
 
     def write(self, rep, done, root, level):
+        timing = et.read(root, self.scenes(level), level)
         rows, headline = [], {}
         fig, axes = plots.figure(2, 1, width=5.0, height=4.0)
+        if timing is None:
+            rep.text("No per-step timing in the cache (run `cutbench study effect_cost` without "
+                     "`--report-only`): the cost columns are empty.")
+            rep.text()
+        else:
+            p = timing["params"]
+            rep.text(f"Cost per step: all variants of a method in one process, advanced to "
+                     f"{p['start_t0']:g} t0 of travel plus {p['warmup']} warm-up steps, then "
+                     f"{p['rounds']} rounds of {p['block']}-step blocks interleaved across the "
+                     f"variants; median and quartiles over the rounds, the cost against all on "
+                     f"taken per round. Measured {timing['written']} on "
+                     f"{timing['machine']['cpus']} CPUs; load average (1/5/15 min): "
+                     + "; ".join(f"{m} {_load(t['load_start'])} at start, "
+                                 f"{_load(t['load_end'])} at end"
+                                 for m, t in timing["methods"].items()) + ".")
+            rep.text()
         for k, m in enumerate(self.methods):
-            ref = next((s for c, s in done.items() if c.method == m and c.label == "all on"),
-                       None)
-            if not ref or not ref.get("steps"):
-                continue
-            t_ref = ref["wall_time_s"] / ref["steps"]
-            fc_ref = (ref.get("steady") or {}).get("Fc")
-            labels, costs = [], []
+            ref = next((s for c, s in done.items() if c.method == m and c.label == et.REF), None)
+            fc_ref = (ref.get("steady") or {}).get("Fc") if ref else None
+            tm = (timing or {}).get("methods", {}).get(m, {}).get("variants", {})
+            labels, med, lo, hi = [], [], [], []
             for c in self.cases(level):
-                s = done.get(c)
-                if c.method != m or s is None or not s.get("steps"):
+                if c.method != m:
                     continue
-                tps = s["wall_time_s"] / s["steps"]
+                s, t = done.get(c) or {}, tm.get(c.label) or {}
+                if not s and not t:
+                    continue
                 fc = (s.get("steady") or {}).get("Fc")
                 dfc = 100 * (fc - fc_ref) / fc_ref if (fc is not None and fc_ref) else None
-                rows.append([m, c.label, s.get("status"), 1e3 * tps, 100 * (tps - t_ref) / t_ref,
-                             fc / 1e3 if fc is not None else None, dfc, dissipation(s)])
-                labels.append(c.label)
-                costs.append(1e3 * tps)
+                fc_cell = None if fc is None else (
+                    fc / 1e3 if s.get("status") == "complete"
+                    else f"{fc / 1e3:.4g} (until {s.get('status')})")
+                sps, ratio = t.get("s_per_step"), t.get("ratio")
+                rows.append([m, c.label, s.get("status"),
+                             None if not sps else 1e3 * sps["median"], _iqr_ms(sps),
+                             None if not ratio else _pct(ratio["median"]),
+                             None if not ratio else f"{_pct(ratio['q1']):+.3g}, "
+                                                    f"{_pct(ratio['q3']):+.3g}",
+                             t.get("rounds"), t.get("status") or ("ok" if t else None),
+                             fc_cell, dfc, dissipation(s) if s else None])
+                if sps:
+                    labels.append(c.label)
+                    med.append(1e3 * sps["median"])
+                    lo.append(1e3 * (sps["median"] - sps["q1"]))
+                    hi.append(1e3 * (sps["q3"] - sps["median"]))
             ax = axes[0, k]
-            ax.barh(labels, costs, color=plots.METHOD_STYLE[m]["color"])
-            ax.set_xlabel("wall time per step [ms]")
+            ax.barh(labels, med, xerr=[lo, hi], capsize=3, color=plots.METHOD_STYLE[m]["color"])
+            ax.invert_yaxis()
+            ax.set_xlabel("wall time per step [ms] (median, quartiles)")
             ax.set_title(plots.METHOD_STYLE[m]["label"])
-            headline[m] = {"ms_per_step_all_on": 1e3 * t_ref}
-        plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn"))
-        rep.table("effect_cost", ["method", "case", "status", "ms / step", "Δ time %",
+            allon = (tm.get(et.REF) or {}).get("s_per_step")
+            headline[m] = {"ms_per_step_all_on": 1e3 * allon["median"] if allon else None}
+        plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn "
+                                   "(interleaved benchmark; bars: median, whiskers: quartiles)"))
+        rep.table("effect_cost", ["method", "case", "run status", "ms / step", "IQR ms",
+                                  "Δ time %", "Δ time IQR %", "rounds", "timing status",
                                   "steady Fc N/mm", "Δ Fc %", "numerical dissipation"], rows,
-                  caption="Cost and effect of each effect (baseline). 'no mass_scaling' is "
-                          "the check that forces do not depend on the mass-scaling factor: Fc "
-                          "at f = 1 against the level's f (target: within 5 %)")
+                  caption="Cost and effect of each effect (baseline). Time per step from the "
+                          "interleaved benchmark; Fc from the whole runs ('until failed / "
+                          "distorted': the mean before the run stopped, not a steady cut). "
+                          "'no mass_scaling' is the check that forces do not depend on the "
+                          "mass-scaling factor: Fc at f = 1 against the level's f (target: "
+                          "within 5 %)")
         return headline
+
+
+def _load(x) -> str:
+    return "/".join(f"{v:.2f}" for v in x)

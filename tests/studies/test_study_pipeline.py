@@ -49,8 +49,7 @@ def test_effect_cost_cases_switch_one_effect_off(tmp_path):
     assert {"all on", "no plasticity", "no artificial_viscosity"} <= labels
     noplast = next(c for c in cases if c.method == "sph" and c.label == "no plasticity")
     assert "failure" not in noplast.scene.effects_for("sph")
-    head = run_study(st, "quick", root=tmp_path / "c", reports=tmp_path / "r", run_fn=FAKE)
-    assert head["sph"]["ms_per_step_all_on"] > 0
+    # its timing and report: tests/studies/test_effect_timing.py
 
 
 def test_theory_report_has_the_hardening_table(tmp_path):
