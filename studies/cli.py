@@ -8,7 +8,8 @@
                                          simulate a scene; writes a result folder
     cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
     cutbench study NAME --level quick|full [--jobs N]
-                                         run a study's missing cases and write reports/NAME/
+                                         run a study's missing cases (effect_cost: and its
+                                         timing benchmark) and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index)
     cutbench demo                        validate and summarise every built-in scene
 

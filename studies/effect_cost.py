@@ -88,7 +88,7 @@ class EffectCost(Study):
             ref = next((s for c, s in done.items() if c.method == m and c.label == et.REF), None)
             fc_ref = (ref.get("steady") or {}).get("Fc") if ref else None
             tm = (timing or {}).get("methods", {}).get(m, {}).get("variants", {})
-            labels, med, lo, hi = [], [], [], []
+            labels, med, lo, hi, cpu_ms = [], [], [], [], []
             for c in self.cases(level):
                 if c.method != m:
                     continue
@@ -100,12 +100,13 @@ class EffectCost(Study):
                 fc_cell = None if fc is None else (
                     fc / 1e3 if s.get("status") == "complete"
                     else f"{fc / 1e3:.4g} (until {s.get('status')})")
-                sps, ratio = t.get("s_per_step"), t.get("ratio")
+                sps, ratio, cpu = t.get("s_per_step"), t.get("ratio"), t.get("cpu_ratio")
                 rows.append([m, c.label, s.get("status"),
                              None if not sps else 1e3 * sps["median"], _iqr_ms(sps),
                              None if not ratio else _pct(ratio["median"]),
                              None if not ratio else f"{_pct(ratio['q1']):+.3g}, "
                                                     f"{_pct(ratio['q3']):+.3g}",
+                             None if not cpu else _pct(cpu["median"]),
                              t.get("rounds"), t.get("status") or ("ok" if t else None),
                              fc_cell, dfc, dissipation(s) if s else None])
                 if sps:
@@ -113,25 +114,51 @@ class EffectCost(Study):
                     med.append(1e3 * sps["median"])
                     lo.append(1e3 * (sps["median"] - sps["q1"]))
                     hi.append(1e3 * (sps["q3"] - sps["median"]))
+                    cpu_ms.append(1e3 * t["cpu_s_per_step"]["median"])
             ax = axes[0, k]
-            ax.barh(labels, med, xerr=[lo, hi], capsize=3, color=plots.METHOD_STYLE[m]["color"])
+            ax.barh(labels, med, xerr=[lo, hi], capsize=3, color=plots.METHOD_STYLE[m]["color"],
+                    label="wall")
+            ax.plot(cpu_ms, labels, "k|", markersize=12, label="CPU (median)")
             ax.invert_yaxis()
+            if labels:
+                ax.legend(loc="lower right", fontsize="small")
             ax.set_xlabel("wall time per step [ms] (median, quartiles)")
             ax.set_title(plots.METHOD_STYLE[m]["label"])
             allon = (tm.get(et.REF) or {}).get("s_per_step")
             headline[m] = {"ms_per_step_all_on": 1e3 * allon["median"] if allon else None}
+        ended = [f"{c.method} / {c.label}: {_ended(s)}" for c, s in done.items()
+                 if s.get("status") != "complete"]
+        if ended:
+            rep.text("Runs that ended before the end of travel (their Fc is the mean before "
+                     "they stopped; without plasticity the workpiece is linear elastic and the "
+                     "tool compresses it to tens of GPa, so no chip forms and the run cannot "
+                     "go on): " + "; ".join(ended) + ".")
+            rep.text()
         plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn "
-                                   "(interleaved benchmark; bars: median, whiskers: quartiles)"))
+                                   "(interleaved benchmark; bars: median wall time, whiskers: "
+                                   "quartiles, ticks: median CPU time)"))
         rep.table("effect_cost", ["method", "case", "run status", "ms / step", "IQR ms",
-                                  "Δ time %", "Δ time IQR %", "rounds", "timing status",
+                                  "Δ time %", "Δ time IQR %", "Δ CPU %", "rounds",
+                                  "timing status",
                                   "steady Fc N/mm", "Δ Fc %", "numerical dissipation"], rows,
                   caption="Cost and effect of each effect (baseline). Time per step from the "
-                          "interleaved benchmark; Fc from the whole runs ('until failed / "
+                          "interleaved benchmark (wall time, its quartiles, and the process CPU "
+                          "time, which time given to other processes does not inflate); Fc "
+                          "from the whole runs ('until failed / "
                           "distorted': the mean before the run stopped, not a steady cut). "
                           "'no mass_scaling' is the check that forces do not depend on the "
                           "mass-scaling factor: Fc at f = 1 against the level's f (target: "
                           "within 5 %)")
         return headline
+
+
+def _ended(s: dict) -> str:
+    """Why a run stopped: its error, or the cell that inverted."""
+    d = s.get("distortion")
+    if d:
+        return (f"{s.get('status')} at t = {1e6 * d['time']:.3g} µs (step {d['step']}, cell "
+                f"{d['cell']} inverted, det J = {d['det_J']:.3g})")
+    return f"{s.get('status')}" + (f" — {s['error']}" if s.get("error") else "")
 
 
 def _load(x) -> str:

@@ -128,3 +128,26 @@ def test_report_without_timing_says_so(tmp_path):
     root, reports = tmp_path / "cache", tmp_path / "reports"
     report_study(st, "quick", root=root, reports=reports)
     assert "No per-step timing in the cache" in (reports / "effect_cost" / "README.md").read_text()
+
+
+def test_runs_that_stopped_are_marked_with_their_reason(tmp_path):
+    """A failed SPH case and a distorted FE case: their Fc is marked 'until <status>' and the
+    report says why each stopped (the error; the inverted cell and its time)."""
+    from studies.base import Report
+
+    st = EffectCost()
+    cases = {(c.method, c.label): c for c in st.cases("quick")}
+    ok = {"status": "complete", "steady": {"Fc": 100e3}, "steps": 10, "wall_time_s": 1.0}
+    done = {cases["sph", "all on"]: ok, cases["fem", "all on"]: ok,
+            cases["sph", "no plasticity"]: {"status": "failed", "steady": {"Fc": 1124e3},
+                                            "error": "particle speed 255 m/s exceeds 20 V"},
+            cases["fem", "no plasticity"]: {"status": "distorted", "steady": None,
+                                            "distortion": {"time": 56.2e-6, "step": 10848,
+                                                           "cell": 1134, "det_J": -1.6e-14}}}
+    rep = Report(tmp_path / "r", "t")
+    st.write(rep, done, tmp_path / "cache", "quick")
+    text = "\n".join(rep.lines)
+    assert "sph / no plasticity: failed — particle speed 255 m/s exceeds 20 V" in text
+    assert "fem / no plasticity: distorted at t = 56.2 µs (step 10848, cell 1134" in text
+    row = next(r for r in rep.lines if r.startswith("| sph | no plasticity |"))
+    assert "1124 (until failed)" in row and "| 1024 |" in row  # ΔFc = 1024 %
