@@ -5,14 +5,15 @@ effect off in turn with the effects that need it) are built in this process, adv
 same simulated time in the cut and warmed up (numba compiles in the first steps); then blocks
 of ``--block`` steps are timed interleaved across the variants (ABC, BCA, CAB, ...) for
 ``--rounds`` rounds (:mod:`studies.effect_timing`, :mod:`studies.interleave`). Printed per
-variant: the median wall time per step with its quartiles, and the cost relative to all on
-(paired per round) with its quartiles, in wall and in process CPU time; the machine load
+variant: the median process CPU time and wall time per step with their quartiles, and the
+cost relative to all on (paired per round) with its quartiles; the machine load
 (``os.getloadavg``) at the start and the end of each engine's measurement.
 
     python -m benchmarks effects [--json] [--methods sph fem] [--level quick|full]
         [--resolution N] [--block K] [--rounds R] [--start T0S] [--warmup W] [--effects A,B]
 
-``--json`` prints the measurement as JSON instead of the table (the format the study stores).
+``--json`` prints the measurement as JSON instead of the table, in the format the study stores
+(``<cache>/effect_timing/<level>-<key>.json``).
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 
+from cutting import results
 from studies.effect_timing import LEVELS, measure
 
 
@@ -52,12 +55,14 @@ def table(m: dict) -> str:
              f"t = {1e6 * m['t_start_s']:.3g} µs; {m['rounds']} rounds × {m['block']} steps; "
              f"load {'/'.join(f'{x:.2f}' for x in m['load_start'])} at start, "
              f"{'/'.join(f'{x:.2f}' for x in m['load_end'])} at end",
-             f"  {'variant':26s} {'size':>6s} {'rounds':>6s} {'ms/step median [IQR]':>24s} "
-             f"{'vs all on % [IQR]':>24s} {'CPU vs all on %':>22s}  status"]
+             f"  {'variant':26s} {'size':>6s} {'rounds':>6s} {'CPU ms/step [IQR]':>22s} "
+             f"{'CPU vs all on % [IQR]':>24s} {'wall ms/step [IQR]':>22s} "
+             f"{'wall vs all on % [IQR]':>24s}  status"]
     for label, v in m["variants"].items():
         lines.append(f"  {label:26s} {v['size']:6d} {v['rounds']:6d} "
-                     f"{_fmt(v.get('s_per_step')):>24s} {_pct(v.get('ratio')):>24s} "
-                     f"{_pct(v.get('cpu_ratio')):>22s}  {v['status'] or 'ok'}")
+                     f"{_fmt(v.get('cpu_s_per_step')):>22s} {_pct(v.get('cpu_ratio')):>24s} "
+                     f"{_fmt(v.get('s_per_step')):>22s} {_pct(v.get('ratio')):>24s}  "
+                     f"{v['status'] or 'ok'}")
     return "\n".join(lines)
 
 
@@ -93,7 +98,8 @@ def main(argv=None) -> dict:
         if arg is not None:
             params[key] = arg
     only = [e.strip() for e in a.effects.split(",")] if a.effects else None
-    out = {"params": params, "methods": {}}
+    out = {"level": a.level, "params": params, "machine": results.environment(),
+           "written": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "methods": {}}
     for m in a.methods:
         scene = scene_for(m, a.level, a.resolution)
         if only:

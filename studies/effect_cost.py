@@ -18,8 +18,10 @@ Two measurements, each where it is reliable:
   the same tool position, timed in short blocks interleaved across the variants and repeated,
   so that a change of machine load falls on all of them alike. Wall times of whole runs made
   side by side (``--jobs 2``, other work on the machine) do not compare: on a loaded machine
-  "no plasticity" once ran 27 % slower than all on. The table and the plot give the median
-  and the quartiles over the rounds, and the load average at the start and the end.
+  "no plasticity" once ran 27 % slower than all on. The table and the plot give the process
+  CPU time per step (the headline: on a shared machine the wall time of a 10-step block also
+  holds the other processes' time slices) and the wall time, medians and quartiles over the
+  rounds, and the load average at the start and the end.
 
 The benchmark is measured inside the study, at its level, and stored in the study cache under
 the scenes' hashes, the code versions and the timing parameters: it is remeasured exactly when
@@ -38,12 +40,16 @@ from studies.runner import Case
 RESOLUTION = {"quick": 6, "full": 16}
 
 
-def _iqr_ms(s):
-    return None if not s else f"{1e3 * s['q1']:.3g}–{1e3 * s['q3']:.3g}"
+def _ms(s):
+    """The median of a spread of s/step, in ms (None without one)."""
+    return None if not s else 1e3 * s["median"]
 
 
-def _pct(x):
-    return None if x is None else 100.0 * (x - 1.0)
+def _rel(r):
+    """(median change %, 'q1, q3' change %) of a spread of cost ratios."""
+    if not r:
+        return None, None
+    return 100 * (r["median"] - 1), f"{100 * (r['q1'] - 1):+.3g}, {100 * (r['q3'] - 1):+.3g}"
 
 
 class EffectCost(Study):
@@ -74,11 +80,17 @@ class EffectCost(Study):
             rep.text()
         else:
             p = timing["params"]
+            threads = sorted({v.get("threads") for t in timing["methods"].values()
+                              for v in t["variants"].values()} - {None})
             rep.text(f"Cost per step: all variants of a method in one process, advanced to "
                      f"{p['start_t0']:g} t0 of travel plus {p['warmup']} warm-up steps, then "
                      f"{p['rounds']} rounds of {p['block']}-step blocks interleaved across the "
                      f"variants; median and quartiles over the rounds, the cost against all on "
-                     f"taken per round. Measured {timing['written']} on "
+                     f"taken per round. The process CPU time is the figure to compare on a "
+                     f"shared machine (engine threads: {', '.join(map(str, threads))}; with "
+                     f"one thread it is the work of the step, and time given to other "
+                     f"processes does not count in it); the wall time beside it is what a user "
+                     f"waits. Measured {timing['written']} on "
                      f"{timing['machine']['cpus']} CPUs; load average (1/5/15 min): "
                      + "; ".join(f"{m} {_load(t['load_start'])} at start, "
                                  f"{_load(t['load_end'])} at end"
@@ -88,7 +100,7 @@ class EffectCost(Study):
             ref = next((s for c, s in done.items() if c.method == m and c.label == et.REF), None)
             fc_ref = (ref.get("steady") or {}).get("Fc") if ref else None
             tm = (timing or {}).get("methods", {}).get(m, {}).get("variants", {})
-            labels, med, lo, hi, cpu_ms = [], [], [], [], []
+            labels, med, lo, hi, wall_ms = [], [], [], [], []
             for c in self.cases(level):
                 if c.method != m:
                     continue
@@ -100,32 +112,29 @@ class EffectCost(Study):
                 fc_cell = None if fc is None else (
                     fc / 1e3 if s.get("status") == "complete"
                     else f"{fc / 1e3:.4g} (until {s.get('status')})")
-                sps, ratio, cpu = t.get("s_per_step"), t.get("ratio"), t.get("cpu_ratio")
-                rows.append([m, c.label, s.get("status"),
-                             None if not sps else 1e3 * sps["median"], _iqr_ms(sps),
-                             None if not ratio else _pct(ratio["median"]),
-                             None if not ratio else f"{_pct(ratio['q1']):+.3g}, "
-                                                    f"{_pct(ratio['q3']):+.3g}",
-                             None if not cpu else _pct(cpu["median"]),
+                cps, wps = t.get("cpu_s_per_step"), t.get("s_per_step")
+                rows.append([m, c.label, s.get("status"), _ms(cps), *_rel(t.get("cpu_ratio")),
+                             _ms(wps), *_rel(t.get("ratio")),
                              t.get("rounds"), t.get("status") or ("ok" if t else None),
                              fc_cell, dfc, dissipation(s) if s else None])
-                if sps:
+                if cps:
                     labels.append(c.label)
-                    med.append(1e3 * sps["median"])
-                    lo.append(1e3 * (sps["median"] - sps["q1"]))
-                    hi.append(1e3 * (sps["q3"] - sps["median"]))
-                    cpu_ms.append(1e3 * t["cpu_s_per_step"]["median"])
+                    med.append(1e3 * cps["median"])
+                    lo.append(1e3 * (cps["median"] - cps["q1"]))
+                    hi.append(1e3 * (cps["q3"] - cps["median"]))
+                    wall_ms.append(1e3 * wps["median"])
             ax = axes[0, k]
             ax.barh(labels, med, xerr=[lo, hi], capsize=3, color=plots.METHOD_STYLE[m]["color"],
-                    label="wall")
-            ax.plot(cpu_ms, labels, "k|", markersize=12, label="CPU (median)")
+                    label="CPU")
+            ax.plot(wall_ms, labels, "k|", markersize=12, label="wall (median)")
             ax.invert_yaxis()
             if labels:
                 ax.legend(loc="lower right", fontsize="small")
-            ax.set_xlabel("wall time per step [ms] (median, quartiles)")
+            ax.set_xlabel("time per step [ms] (CPU: median, quartiles)")
             ax.set_title(plots.METHOD_STYLE[m]["label"])
-            allon = (tm.get(et.REF) or {}).get("s_per_step")
-            headline[m] = {"ms_per_step_all_on": 1e3 * allon["median"] if allon else None}
+            allon = tm.get(et.REF) or {}
+            headline[m] = {f"{key}_ms_per_step_all_on": _ms(allon.get(f"{pre}s_per_step"))
+                           for key, pre in (("cpu", "cpu_"), ("wall", ""))}
         ended = [f"{c.method} / {c.label}: {_ended(s)}" for c, s in done.items()
                  if s.get("status") != "complete"]
         if ended:
@@ -135,15 +144,16 @@ class EffectCost(Study):
                      "go on): " + "; ".join(ended) + ".")
             rep.text()
         plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn "
-                                   "(interleaved benchmark; bars: median wall time, whiskers: "
-                                   "quartiles, ticks: median CPU time)"))
-        rep.table("effect_cost", ["method", "case", "run status", "ms / step", "IQR ms",
-                                  "Δ time %", "Δ time IQR %", "Δ CPU %", "rounds",
-                                  "timing status",
+                                   "(interleaved benchmark; bars: median CPU time, whiskers: "
+                                   "its quartiles, ticks: median wall time)"))
+        rep.table("effect_cost", ["method", "case", "run status", "CPU ms / step", "Δ CPU %",
+                                  "Δ CPU IQR %", "wall ms / step", "Δ wall %", "Δ wall IQR %",
+                                  "rounds", "timing status",
                                   "steady Fc N/mm", "Δ Fc %", "numerical dissipation"], rows,
                   caption="Cost and effect of each effect (baseline). Time per step from the "
-                          "interleaved benchmark (wall time, its quartiles, and the process CPU "
-                          "time, which time given to other processes does not inflate); Fc "
+                          "interleaved benchmark: process CPU time (all threads of the process; "
+                          "time the machine gave other processes does not count) and wall "
+                          "time, medians and the quartiles of the change against all on; Fc "
                           "from the whole runs ('until failed / "
                           "distorted': the mean before the run stopped, not a steady cut). "
                           "'no mass_scaling' is the check that forces do not depend on the "

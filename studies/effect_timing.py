@@ -31,9 +31,14 @@ from cutting import results
 from studies.interleave import interleave, summarise
 
 #: timing parameters per study level: steps a block, rounds, travel before timing [t0],
-#: warm-up steps after it
-LEVELS = {"quick": {"block": 20, "rounds": 15, "start_t0": 0.5, "warmup": 10},
-          "full": {"block": 10, "rounds": 30, "start_t0": 1.0, "warmup": 10}}
+#: warm-up steps after it. A quarter of t0 (1.5 fine spacings at the quick level's 6 across
+#: t0) puts the tool in contact; starting later costs advance steps (the quick benchmark's
+#: largest share, five times more without mass scaling) and loses variants that stop early
+#: (quick FE without element deletion: a cell inverts at 0.36 t0 of travel).
+#: 300 timed steps a variant at quick (~0.5 s idle), in 30 rounds for a median that stands
+#: the block-scale noise of a shared machine.
+LEVELS = {"quick": {"block": 10, "rounds": 30, "start_t0": 0.25, "warmup": 10},
+          "full": {"block": 5, "rounds": 30, "start_t0": 0.25, "warmup": 10}}
 REF = "all on"
 
 

@@ -36,7 +36,7 @@ def test_fem_tiny_table(capsys):
     out = effect_bench.main(["--methods", "fem", *TINY])
     _check(out["methods"]["fem"], "fem")
     text = capsys.readouterr().out
-    assert "no friction" in text and "load" in text and "vs all on %" in text
+    assert "no friction" in text and "load" in text and "CPU vs all on %" in text
 
 
 @pytest.mark.parametrize("args, msg", [(["--rounds", "0"], "--rounds must be at least 1"),

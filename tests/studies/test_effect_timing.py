@@ -108,7 +108,7 @@ def test_study_stores_the_timing_once_and_reports_it(tmp_path):
     root, reports = tmp_path / "cache", tmp_path / "reports"
     head = run_study(st, "quick", root=root, reports=reports, run_fn=FAKE)
     assert calls == ["sph", "fem"]
-    assert head["sph"]["ms_per_step_all_on"] >= 80.0  # 7 effects on: 8 × 10 ms
+    assert head["sph"]["wall_ms_per_step_all_on"] >= 80.0  # 7 effects on: 8 × 10 ms slept
     stored = et.read(root, st.scenes("quick"), "quick")
     assert stored["params"] == et.LEVELS["quick"]
     assert set(stored["methods"]) == {"sph", "fem"}
@@ -116,7 +116,8 @@ def test_study_stores_the_timing_once_and_reports_it(tmp_path):
     report_study(st, "quick", root=root, reports=reports)
     assert calls == ["sph", "fem"]
     csv = (reports / "effect_cost" / "effect_cost.csv").read_text().splitlines()
-    assert csv[0].startswith("method,case,run status,ms / step,IQR ms,Δ time %")
+    assert csv[0].startswith("method,case,run status,CPU ms / step,Δ CPU %,Δ CPU IQR %,"
+                             "wall ms / step,Δ wall %,Δ wall IQR %")
     assert len(csv) == 1 + len(st.cases("quick"))
     readme = (reports / "effect_cost" / "README.md").read_text()
     assert "load average" in readme and "interleaved" in readme
