@@ -73,7 +73,7 @@ class EffectCost(Study):
     def write(self, rep, done, root, level):
         timing = et.read(root, self.scenes(level), level)
         rows, headline = [], {}
-        fig, axes = plots.figure(2, 1, width=5.0, height=4.0)
+        fig, axes = plots.figure(2, 1, width=5.5, height=4.4)
         if timing is None:
             rep.text("No per-step timing in the cache (run `cutbench study effect_cost` without "
                      "`--report-only`): the cost columns are empty.")
@@ -100,7 +100,7 @@ class EffectCost(Study):
             ref = next((s for c, s in done.items() if c.method == m and c.label == et.REF), None)
             fc_ref = (ref.get("steady") or {}).get("Fc") if ref else None
             tm = (timing or {}).get("methods", {}).get(m, {}).get("variants", {})
-            labels, med, lo, hi, wall_ms = [], [], [], [], []
+            labels, med, lo, hi, wall = [], [], [], [], []
             for c in self.cases(level):
                 if c.method != m:
                     continue
@@ -122,19 +122,25 @@ class EffectCost(Study):
                     med.append(1e3 * cps["median"])
                     lo.append(1e3 * (cps["median"] - cps["q1"]))
                     hi.append(1e3 * (cps["q3"] - cps["median"]))
-                    wall_ms.append(1e3 * wps["median"])
+                    wall.append([1e3 * wps[q] for q in ("q1", "median", "q3")])
             ax = axes[0, k]
             ax.barh(labels, med, xerr=[lo, hi], capsize=3, color=plots.METHOD_STYLE[m]["color"],
-                    label="CPU")
-            ax.plot(wall_ms, labels, "k|", markersize=12, label="wall (median)")
-            ax.invert_yaxis()
+                    label="CPU time: median, quartiles")
             if labels:
-                ax.legend(loc="lower right", fontsize="small")
-            ax.set_xlabel("time per step [ms] (CPU: median, quartiles)")
-            ax.set_title(plots.METHOD_STYLE[m]["label"])
+                q1, wm, q3 = (list(c) for c in zip(*wall, strict=True))
+                ax.errorbar(wm, labels, xerr=[[b - a for a, b in zip(q1, wm, strict=True)],
+                                              [b - a for a, b in zip(wm, q3, strict=True)]],
+                            fmt="k|", markersize=12, capsize=2, elinewidth=0.8,
+                            label="wall time: median, quartiles")
+            ax.invert_yaxis()
+            ax.set_xlabel("time per step [ms]")
+            ax.set_title(plots.METHOD_STYLE[m]["label"], fontsize="medium")
             allon = tm.get(et.REF) or {}
             headline[m] = {f"{key}_ms_per_step_all_on": _ms(allon.get(f"{pre}s_per_step"))
                            for key, pre in (("cpu", "cpu_"), ("wall", ""))}
+        if any(ax.get_legend_handles_labels()[0] for ax in axes[0]):
+            fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center",
+                       ncols=2, fontsize="small")
         ended = [f"{c.method} / {c.label}: {_ended(s)}" for c, s in done.items()
                  if s.get("status") != "complete"]
         if ended:
@@ -144,8 +150,8 @@ class EffectCost(Study):
                      "go on): " + "; ".join(ended) + ".")
             rep.text()
         plots.save(fig, rep.figure("effect_cost.png", "Time per step, each effect off in turn "
-                                   "(interleaved benchmark; bars: median CPU time, whiskers: "
-                                   "its quartiles, ticks: median wall time)"))
+                                   "(interleaved benchmark; bars: CPU time, ticks: wall time; "
+                                   "medians and quartiles over the rounds)"))
         rep.table("effect_cost", ["method", "case", "run status", "CPU ms / step", "Δ CPU %",
                                   "Δ CPU IQR %", "wall ms / step", "Δ wall %", "Δ wall IQR %",
                                   "rounds", "timing status",
