@@ -5,6 +5,9 @@ turn, with its default sizes). OPTIONS go to that benchmark alone (``python -m b
 --help`` lists them); every benchmark takes ``--json``: print one JSON object instead of the
 table (``all --json``: one object keyed by benchmark name).
 
+``python -m benchmarks effects [OPTIONS]``: the per-step cost of each effect, interleaved in one
+process (:mod:`benchmarks.effect_bench`, ``--help`` for its options, ``--json``); not in ``all``.
+
 Each benchmark module offers ``parser()`` (its ``argparse`` options), ``measure(args) -> dict``
 (the figures, JSON-ready) and ``show(result)`` (the table); :func:`bench_main` is their common
 ``main``.
@@ -37,6 +40,10 @@ def bench_main(mod, argv=None) -> int:
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     name = argv.pop(0) if argv and not argv[0].startswith("-") else "all"
+    if name == "effects":
+        from benchmarks import effect_bench
+
+        return effect_bench.main(argv) or 0
     if name not in BENCHMARKS and name != "all":
         print(f"benchmarks: error: unknown benchmark {name!r} (benchmarks: "
               f"{', '.join(BENCHMARKS)}, all)", file=sys.stderr)

@@ -12,7 +12,8 @@
                                          fits; --force runs it anyway
     cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
     cutbench study NAME --level quick|full [--jobs N] [--executor local|dask [--scheduler ADDR]]
-                                         run a study's missing cases and write reports/NAME/
+                                         run a study's missing cases (effect_cost: and its
+                                         timing benchmark) and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index); a study
                                          marked in_report = False (force_model) only via `study`
     cutbench demo                        validate and summarise every built-in scene
