@@ -33,8 +33,9 @@ everything that is not physics:
   sample; a ``FloatingPointError`` ends the run with status ``failed`` and its message in
   ``error``; a status string from :meth:`Engine.step` (``distorted``) ends it with that status.
 - **steady state** — :func:`cutting.steady.steady_forces` on the history (one threshold:
-  :data:`cutting.steady.MIN_ROWS` rows); without one, ``steady_reason`` and the marked
-  ``last_window`` means (:func:`cutting.steady.no_steady_reason`).
+  :data:`cutting.steady.MIN_ROWS` rows; none for a ``failed`` run); without one,
+  ``steady_reason`` and the marked ``last_window`` means
+  (:func:`cutting.steady.no_steady_reason`).
 - **summary** — the common fields (status, method, scene, separation (the model the method
   ran, :mod:`cutting.separation`), scene_hash, steps, time, wall_time_s
   summed over the segments of a resumed run, peak_rss_mb, steady, energy, max_balance_error
@@ -330,7 +331,8 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
         "status": status, "method": engine.method, "scene": scene.name,
         "separation": scene.separation_for(engine.method).describe(), "scene_hash": scene.hash,
         "steps": engine.steps, "time": engine.t,
-        "wall_time_s": wall, "peak_rss_mb": peak_rss_mb(), "steady": steady_forces(hist),
+        "wall_time_s": wall, "peak_rss_mb": peak_rss_mb(),
+        "steady": steady_forces(hist) if status != "failed" else None,
         "energy": engine.energies(),
         "max_balance_error": float(np.max(np.abs(hist["balance_error"][1:])))
         if len(hist["time"]) > 1 else 0.0,
@@ -339,6 +341,9 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     summary.update(fields)
     if summary["steady"] is None:
         summary["steady_reason"], summary["last_window"] = no_steady_reason(hist)
+        if status == "failed":  # forces up to a blow-up are not a steady state
+            summary["steady_reason"] = (f"the run failed ({error}); its forces before the "
+                                        "failure are not a steady state")
         if summary["last_window"] is None:
             summary["last_window_reason"] = summary["steady_reason"]
     summary["work_shares"] = work_shares(summary["energy"], summary.get("dissipation"))

@@ -157,3 +157,31 @@ def test_both_readings_are_averaged_by_the_one_rule(tmp_path):
     driver.drive(_scene(), tmp_path / "one", LinearLoads, progress=False)
     h1 = results.read_history(tmp_path / "one" / "history.csv")
     np.testing.assert_array_equal(h1["Fc_contact"], h1["Fc"])
+
+
+class BlowsUp(LinearLoads):
+    """Constant loads (2, 2, 0) — steady by any test — until the state blows up at 90 % of the
+    duration (``FloatingPointError``, as the engines' speed and finiteness guards raise)."""
+
+    def __init__(self, scene):
+        super().__init__(scene)
+        self.t_end = scene.process.duration
+
+    def step(self):
+        super().step()
+        if self.t > 0.9 * self.t_end:
+            raise FloatingPointError("particle speed exceeds 20 V")
+
+    def loads(self):
+        return (2.0, 2.0, 0.0)
+
+
+def test_a_failed_run_reports_no_steady_forces(tmp_path):
+    """A run that failed has no steady state (its loads before the blow-up are flat here, and
+    would pass the drift test); it says why and keeps the marked last-window means."""
+    summ = driver.drive(_scene(), tmp_path, BlowsUp, progress=False)
+    assert summ["status"] == "failed" and summ["steady"] is None
+    assert summ["steady_reason"].startswith("the run failed (particle speed exceeds 20 V)")
+    assert summ["last_window"]["steady"] is False and summ["last_window"]["Fc"] == 2.0
+    h = results.read_history(tmp_path / "history.csv")
+    assert steady.steady_forces(h) is not None  # the history alone would have passed
