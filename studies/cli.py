@@ -7,6 +7,9 @@
     cutbench run PATH|NAME --method sph|fem [--resolution N] [--out DIR] [--resume]
                                          simulate a scene; writes a result folder
     cutbench plot RUN_DIR [--field eqps]  the last frame and the force history of a run as a PNG
+    cutbench animate RUN [RUN ...] [--out FILE.mp4|.gif] [--field eqps] [--fps N]
+                                         a movie of the runs side by side on one time axis,
+                                         the force histories under them
     cutbench study NAME --level quick|full [--jobs N]
                                          run a study's missing cases and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index)
@@ -271,6 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--field", default="eqps", help="frame field to colour by (default eqps)")
     q.add_argument("--out", help="PNG path (default RUN/final.png)")
     q.set_defaults(fn=cmd_plot)
+    from studies import animate
+
+    animate.add_parser(sub)
     for name, helptext in (("study", "run one study and write its report"),
                            ("report", "run every study and write reports/README.md")):
         q = sub.add_parser(name, help=helptext)

@@ -7,7 +7,8 @@ strain." The FE model runs ``fig2-death-low`` (critical ε̄p = 0.5) and ``fig2-
 share of the swept chip layer it deleted. SPH runs the same cutting conditions with each
 separation model of :mod:`cutting.separation`: ``material`` (tearing everywhere), ``cut_line``
 (tearing only within one spacing of the cut line) and ``none`` (kinematic, no criterion); no
-mass is removed. Reported: the chip and ε̄p maps at the end of the cut, Fc/Ft histories, mass
+mass is removed. Reported: the chip and ε̄p maps at the end of the cut, a movie of the cut
+with the methods side by side on one time axis (:mod:`studies.animate`), Fc/Ft histories, mass
 lost, the deleted share of the chip, chip continuity (connected pieces, share of the largest),
 failed particles inside the chip body, dead cells, orphaned nodes and the worst element quality.
 """
@@ -95,6 +96,7 @@ class Fig2(Study):
             ax.legend(fontsize=7)
         plots.save(fig, rep.figure("fig2_forces.png", "Cutting and thrust force histories "
                                    "(thin: samples; bold: moving average over 0.5 t0 of travel)"))
+        _movie(rep, cases, root)
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
                            "chip deleted %", "chip pieces", "largest piece %",
                            "failed in chip %", "failed layers", "dead cells", "orphan nodes",
@@ -107,3 +109,26 @@ class Fig2(Study):
                           "particles. Quality: 4√3A/Σl², 1 = equilateral, ≤ 0 inverted; FE "
                           "quads are drawn as two triangles.")
         return head
+
+
+def _movie(rep, cases, root):
+    """The methods side by side as a movie (fig2_movie.mp4, or a GIF without ffmpeg), linked
+    from the report; a movie that cannot be made is one line in the report, not a lost report."""
+    from cutting.errors import SceneError
+    from studies.animate import animate
+
+    if not cases:
+        return
+    try:
+        mv = animate([c.folder(root) for c in cases], rep.folder / "fig2_movie.mp4",
+                     labels=[c.label for c in cases], vmax=2.0, width_px=360)
+    except SceneError as exc:
+        rep.text(f"No movie: {exc}")
+        rep.text()
+        return
+    rep.text(f"**Movie**: [{mv.path.name}]({mv.path.name}) — the chip forming in every case "
+             f"on one time axis ({mv.n_frames} frames, t = 0–{mv.times[-1] * 1e6:.0f} µs; "
+             "each panel shows its run's last frame at or before the movie time, a run that "
+             "stopped early holds its last frame), coloured by ε̄p on one scale, the Fc "
+             "(solid) and Ft (dashed) histories of all cases underneath with the time shown.")
+    rep.text()

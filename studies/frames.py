@@ -35,14 +35,24 @@ def frame_files(folder) -> list[tuple[float, Path]]:
     pvd = Path(folder) / "frames.pvd"
     if not pvd.exists():
         return []
-    root = ET.parse(pvd).getroot()
+    try:
+        root = ET.parse(pvd).getroot()
+    except ET.ParseError as exc:
+        raise ValueError(f"{pvd}: not a VTK collection ({exc})") from None
     return [(float(d.get("timestep")), Path(folder) / d.get("file")) for d in root.iter("DataSet")]
 
 
 def read_frame(t: float, path: Path) -> Frame:
-    import meshio
+    """The VTU frame at ``path`` (time ``t``). A file that is not VTU raises ValueError:
+    meshio's VTU reader is called directly, since ``meshio.read`` ends the process
+    (``sys.exit(1)``) on a file it cannot read."""
+    import meshio.vtu
+    from meshio import ReadError
 
-    m = meshio.read(path)
+    try:
+        m = meshio.vtu.read(path)
+    except ReadError as exc:
+        raise ValueError(f"{path}: not a VTU frame ({exc})") from None
     tri = None
     cdata = {}
     for block_k, block in enumerate(m.cells):
@@ -64,6 +74,11 @@ def triangle_quality(points, tri) -> np.ndarray:
     l2 = (np.sum((b - a) ** 2, 1) + np.sum((c - b) ** 2, 1) + np.sum((a - c) ** 2, 1))
     return 4 * np.sqrt(3) * area / np.maximum(l2, 1e-300)
 
+
+#: colour-bar labels of the frame fields, with units
+FIELD_LABELS = {"eqps": "equivalent plastic strain ε̄p [–]", "T": "tearing parameter T [–]",
+                "failed": "failed (1) / intact (0)", "alive": "alive (1) / deleted (0)",
+                "body": "body: workpiece (0) / tool (1)"}
 
 TOOL_COLOUR = "#a9bcd0"  # steel blue-grey, distinct from a grey-scale workpiece
 

@@ -1,0 +1,207 @@
+"""`cutbench animate`: movies of two short real runs on one time axis, and its bad input.
+
+The runs are made once for the module, as a user makes them: the baseline scene at 4 cells
+across t0 with the travel cut to 2 t0 (a chip has formed by then), SPH writing 6 frames after
+the first and FE 4, so the two runs' frames are not at the same times and the movie's common
+time axis has work to do.
+"""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import imageio.v2 as iio
+import numpy as np
+import pytest
+
+from studies import animate as an
+from studies.frames import frame_files, read_frame
+
+pytestmark = pytest.mark.fem
+
+CUTBENCH = Path(sys.executable).with_name("cutbench")  # the console script of this venv
+TRAVEL = "process.travel=0.02 in"
+
+
+def cutbench(*args):
+    cmd = [str(CUTBENCH)] if CUTBENCH.exists() else [sys.executable, "-m", "studies.cli"]
+    return subprocess.run([*cmd, *args], capture_output=True, text=True)
+
+
+def _read_movie(path) -> list[np.ndarray]:
+    """Every frame of a movie file, read back with imageio (its ffmpeg reader reports an
+    infinite length, so iterate rather than list())."""
+    with iio.get_reader(path) as r:
+        return [f for f in r]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("animate")
+    out = {}
+    for method, frames in (("sph", 6), ("fem", 4)):
+        out[method] = root / method
+        r = cutbench("run", "baseline", "--method", method, "--resolution", "4", "--quiet",
+                     "--out", str(out[method]), "--set", TRAVEL, "--set", f"outputs.frames={frames}")
+        assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_schedule_nearest_earlier_frame_on_one_axis():
+    """Three runs' frame times: A every 1.0 (the finest, with a write lag of 1e-4 after each
+    nominal time, as the driver writes at the first step past it), B every 2.0 with a lag of
+    3e-4 (later than A's), C every 1.0 but ending at 3.0. The movie times are A's frames; at
+    each, a run shows its last frame written at or before T + TOL·ΔT (ΔT = 1.0): B's frame of
+    nominal time 2 counts at A's T = 2.0001 although written 2e-4 later; C holds its last."""
+    a = np.arange(7) + np.r_[0, np.full(6, 1e-4)]
+    b = np.arange(4) * 2.0 + np.r_[0, np.full(3, 3e-4)]
+    c = np.arange(4.0)
+    T, pick = an.schedule([a, b, c])
+    assert np.array_equal(T, a)
+    assert pick[:, 0].tolist() == list(range(7))
+    assert pick[:, 1].tolist() == [0, 0, 1, 1, 2, 2, 3]
+    assert pick[:, 2].tolist() == [0, 1, 2, 3, 3, 3, 3]
+
+
+def test_schedule_continues_past_the_finest_run():
+    """A (every 1.0) ends at 2.0; B (every 2.0) runs to 6.0: the movie goes on every 1.0 until
+    B's last frame is shown, A holding its last frame."""
+    T, pick = an.schedule([np.arange(3.0), np.arange(4) * 2.0])
+    assert np.allclose(T, np.arange(7.0))
+    assert pick[:, 0].tolist() == [0, 1, 2, 2, 2, 2, 2]
+    assert pick[:, 1].tolist() == [0, 0, 1, 1, 2, 2, 3]
+
+
+def test_movie_of_two_runs_frames_size_and_common_time(runs, tmp_path):
+    """The MP4 read back has one frame per movie time — the SPH run's 7 frame times, its
+    frames being the closer ones — at the size reported; at every movie time each run shows its
+    last frame at or before it (within the write-lag tolerance) and the next one is later; the
+    picture changes as the chip forms."""
+    out = tmp_path / "two.mp4"
+    mv = an.animate([runs["sph"], runs["fem"]], out, fps=5)
+    sph_t = np.array([t for t, _ in frame_files(runs["sph"])])
+    fem_t = np.array([t for t, _ in frame_files(runs["fem"])])
+    assert (len(sph_t), len(fem_t)) == (7, 5)
+    assert mv.path == out and mv.n_frames == 7
+    assert np.array_equal(mv.times, sph_t)
+    frames = _read_movie(out)
+    assert len(frames) == 7
+    assert all(f.shape == (mv.size[1], mv.size[0], 3) for f in frames)
+    dT = np.median(np.diff(mv.times))
+    for k, T in enumerate(mv.times):
+        for j, t in enumerate((sph_t, fem_t)):
+            i = int(np.flatnonzero(t == mv.shown[k, j])[0])
+            assert t[i] <= T + an.TOL * dT
+            assert i == len(t) - 1 or t[i + 1] > T + an.TOL * dT
+    assert np.abs(frames[-1].astype(float) - frames[0]).mean() > 1.0
+
+
+def test_gif_by_extension_and_when_ffmpeg_is_absent(runs, tmp_path, monkeypatch):
+    """A .gif path gives a GIF at the frame rate asked (4 fps: 250 ms a frame); an .mp4 path
+    without ffmpeg falls back to a GIF of the same stem, and says so."""
+    mv = an.animate([runs["fem"]], tmp_path / "fe.gif", fps=4)
+    r = iio.get_reader(mv.path)
+    assert len(_read_movie(mv.path)) == mv.n_frames == 5
+    assert r.get_meta_data()["duration"] == 250
+    monkeypatch.setattr(an, "ffmpeg_available", lambda: False)
+    mv = an.animate([runs["fem"]], tmp_path / "fe2.mp4")
+    assert mv.path == tmp_path / "fe2.gif" and mv.path.exists() and "GIF" in mv.note
+    assert not (tmp_path / "fe2.mp4").exists()
+
+
+def test_pyvista_renderer_same_frames_and_size(runs, tmp_path):
+    """The off-screen VTK renderer gives a movie of the same frames and size, and its panels
+    hold field colours (viridis: more green than red) where the workpiece is."""
+    a = an.animate([runs["sph"], runs["fem"]], tmp_path / "mpl.mp4")
+    b = an.animate([runs["sph"], runs["fem"]], tmp_path / "pv.mp4", renderer="pyvista")
+    assert (b.n_frames, b.size) == (a.n_frames, a.size)
+    last = _read_movie(b.path)[-1].astype(int)
+    panels = last[: last.shape[0] // 2]
+    coloured = (panels[..., 1] - panels[..., 0] > 40).mean()
+    assert coloured > 0.02
+
+
+def test_pyvista_pvd_reader_reads_our_series_as_we_do(runs):
+    """VTK's own PVD reader (pyvista.PVDReader) sees the same frame times as frame_files and,
+    frame by frame, the same point and cell arrays as read_frame (meshio)."""
+    import pyvista as pv
+
+    for run in runs.values():
+        ours = frame_files(run)
+        reader = pv.PVDReader(str(run / "frames.pvd"))
+        assert np.allclose(reader.time_values, [t for t, _ in ours], rtol=1e-12, atol=0)
+        for k, (t, path) in enumerate(ours):
+            reader.set_active_time_point(k)
+            block = reader.read()[0]
+            fr = read_frame(t, path)
+            assert np.array_equal(np.asarray(block.points)[:, :2], fr.points)
+            for name, v in fr.point_data.items():
+                assert np.array_equal(np.asarray(block.point_data[name]), v), name
+            for name, v in fr.cell_data.items():
+                assert np.array_equal(np.asarray(block.cell_data[name]), v), name
+
+
+def test_animate_through_the_console_script(runs, tmp_path):
+    out = tmp_path / "cli.gif"
+    r = cutbench("animate", str(runs["sph"]), str(runs["fem"]), "--out", str(out), "--fps", "5")
+    assert r.returncode == 0, r.stderr
+    assert out.exists() and "7 frames" in r.stdout
+
+
+def _broken_copies(runs, tmp_path):
+    """Run folders a user may hand over by mistake: (name, folder, text the message names)."""
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    noframes = tmp_path / "noframes"
+    shutil.copytree(runs["sph"], noframes)
+    (noframes / "frames.pvd").unlink()
+    badvtu = tmp_path / "badvtu"
+    shutil.copytree(runs["fem"], badvtu)
+    last = frame_files(badvtu)[-1][1]
+    last.write_bytes(b"\x00\xffnot a vtu" * 10)
+    return [("not a run folder", empty, "scene.toml"),
+            ("no frames", noframes, "frames"),
+            ("unreadable frame", badvtu, last.name)]
+
+
+@pytest.mark.parametrize("case", range(3))
+def test_bad_run_folder_exit_2_one_line(runs, tmp_path, case):
+    """A folder that is not a run, a run without frames, a frame that is not VTK: one line
+    naming the file, exit 2, no traceback; an existing movie at --out is left as it was."""
+    name, folder, named = _broken_copies(runs, tmp_path)[case]
+    out = tmp_path / "keep.mp4"
+    out.write_bytes(b"an older movie")
+    r = cutbench("animate", str(runs["sph"]), str(folder), "--out", str(out))
+    assert r.returncode == 2, (name, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert named in lines[0] and str(folder) in lines[0], lines[0]
+    assert out.read_bytes() == b"an older movie"
+
+
+def test_plot_of_a_run_with_a_corrupt_frame_exit_2(runs, tmp_path):
+    """`cutbench plot` of a run whose last VTU is garbage: one line, exit 2 (meshio.read would
+    have ended the process with status 1; frames.read_frame turns it into an error)."""
+    _, folder, _ = _broken_copies(runs, tmp_path)[2]
+    r = cutbench("plot", str(folder), "--out", str(tmp_path / "p.png"))
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("args, named", [
+    (["--field", "nope"], "--field"),
+    (["--field", "stress"], "--field"),
+    (["--out", "/nonexistent-folder/m.mp4"], "--out"),
+    (["--out", "movie.avi"], "--out"),
+    (["--fps", "0"], "--fps"),
+])
+def test_bad_options_exit_2_one_line(runs, tmp_path, args, named):
+    """Unknown or vector field, an --out that cannot be written or is no movie format, a
+    frame rate ≤ 0: one line naming the option, exit 2, no traceback."""
+    if "--out" not in args:
+        args = [*args, "--out", str(tmp_path / "m.mp4")]
+    r = cutbench("animate", str(runs["sph"]), *args)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0] and "Traceback" not in r.stderr, r.stderr
