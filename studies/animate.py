@@ -21,7 +21,6 @@ rendered off-screen by VTK (:mod:`studies.render_pv`) into the same axes.
 from __future__ import annotations
 
 import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -208,8 +207,9 @@ def animate(folders, out, *, field: str = "eqps", fps: float = 6.0, vmax: float 
     T, pick = schedule([r.times for r in runs])
     dT = float(np.median(np.diff(T))) if len(T) > 1 else None
     mf = MovieFigure(runs, field, vmax=vmax, renderer=renderer, width_px=width_px, dT=dT)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
-    os.close(fd)
+    # beside the movie (same file system, for the rename), created by the writer so that it
+    # gets the user's usual permissions (mkstemp would make it private)
+    tmp = str(out.parent / f".{out.stem}.{os.getpid()}.part{out.suffix}")
     try:
         with _writer(Path(tmp), fps) as w:
             for k, Tk in enumerate(T):

@@ -77,10 +77,27 @@ class MovieFigure:
         self.force_ax = self.fig.add_subplot(gs[nrow, :])
         self._force_panel()
         self._frames: dict[tuple[int, int], object] = {}
+        self._bg = None
         # lay out once on the last frames (the longest titles, the biggest chips), then freeze
         self.render(max(r.times[-1] for r in runs), [len(r.frames) - 1 for r in runs])
-        self.fig.canvas.draw()
         self.fig.set_layout_engine("none")
+        # the static picture (axes, ticks, colour bar, force histories), kept as a bitmap: a
+        # frame restores it and draws only what changes (blitting)
+        self._show_dynamic(False)
+        self.fig.canvas.draw()
+        self._bg = self.fig.canvas.copy_from_bbox(self.fig.bbox)
+        self._show_dynamic(True)
+
+    def _dynamic(self, ax):
+        return sorted([*ax.collections, *ax.patches, *ax.images, *ax.lines],
+                      key=lambda a: a.get_zorder())
+
+    def _show_dynamic(self, on: bool):
+        for ax in self.axes:
+            for art in [*self._dynamic(ax), ax.title]:
+                art.set_visible(on)
+        for m in self.markers:
+            m.set_visible(on)
 
     def _force_panel(self):
         ax = self.force_ax
@@ -99,8 +116,6 @@ class MovieFigure:
                 if len(ys):
                     lo, hi = min(lo, float(ys.min())), max(hi, float(ys.max()))
             self.markers.append(ax.axvline(0.0, color=c, lw=1.0, alpha=0.8))
-        ax.plot([], [], color="0.3", ls="-", label="Fc (cutting, solid)")
-        ax.plot([], [], color="0.3", ls="--", label="Ft (thrust, dashed)")
         ax.set_xlim(0, max(xmax, 1e-9))
         pad = 0.3 * max(hi - lo, 1e-9)  # scaled to the averages: raw samples may leave it
         ax.set_ylim(lo - pad, hi + pad)
@@ -108,10 +123,9 @@ class MovieFigure:
         ax.set_xlabel("tool travel / t0")
         ax.set_ylabel("force per unit width [N/mm]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best", framealpha=0.85, title="colour: the run's panel frame",
-                  title_fontsize=7)
-        ax.set_title(f"tool forces (thin: samples; bold: moving average over {SMOOTH_T0} t0 "
-                     "of travel); vertical lines: the time shown", fontsize=8)
+        ax.set_title(f"tool forces: Fc solid, Ft dashed, colour of the run's panel frame (thin: "
+                     f"samples; bold: moving average over {SMOOTH_T0} t0 of travel); vertical "
+                     "lines: the time shown", fontsize=8)
 
     def _frame(self, j, i):
         key = (j, i)
@@ -131,7 +145,10 @@ class MovieFigure:
             if ended:
                 title += f" — ended ({(r.summary or {}).get('status', 'running')})"
             ax = self.axes[j]
-            ax.cla()
+            # remove the last frame's artists only: clearing the axes would rebuild its ticks
+            # every frame (most of the drawing time); limits, ticks and labels stay put
+            for art in self._dynamic(ax):
+                art.remove()
             if self.renderer is None:
                 draw(ax, fr, s, field=self.field, vmin=self.vmin, vmax=self.vmax,
                      cmap=self.cmap, title=title)
@@ -143,7 +160,16 @@ class MovieFigure:
                 sp.set_edgecolor(c)
                 sp.set_linewidth(1.5)
             self.markers[j].set_xdata([travel, travel])
-        self.fig.canvas.draw()
+        canvas = self.fig.canvas
+        if self._bg is None:
+            canvas.draw()
+        else:
+            canvas.restore_region(self._bg)
+            for ax in self.axes:
+                for art in [*self._dynamic(ax), ax.title, *ax.spines.values()]:
+                    ax.draw_artist(art)
+            for m in self.markers:
+                self.force_ax.draw_artist(m)
         img = np.asarray(self.fig.canvas.buffer_rgba())[:, :, :3]
         w, h = self.size
         out = np.full((h, w, 3), 255, np.uint8)

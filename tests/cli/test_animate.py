@@ -48,6 +48,13 @@ def runs(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="module")
+def movie(runs, tmp_path_factory):
+    """The two runs' movie (MP4, matplotlib renderer, 5 fps)."""
+    return an.animate([runs["sph"], runs["fem"]], tmp_path_factory.mktemp("movie") / "two.mp4",
+                      fps=5)
+
+
 def test_schedule_nearest_earlier_frame_on_one_axis():
     """Three runs' frame times: A every 1.0 (the finest, with a write lag of 1e-4 after each
     nominal time, as the driver writes at the first step past it), B every 2.0 with a lag of
@@ -73,17 +80,16 @@ def test_schedule_continues_past_the_finest_run():
     assert pick[:, 1].tolist() == [0, 0, 1, 1, 2, 2, 3]
 
 
-def test_movie_of_two_runs_frames_size_and_common_time(runs, tmp_path):
+def test_movie_of_two_runs_frames_size_and_common_time(runs, movie):
     """The MP4 read back has one frame per movie time — the SPH run's 7 frame times, its
     frames being the closer ones — at the size reported; at every movie time each run shows its
     last frame at or before it (within the write-lag tolerance) and the next one is later; the
     picture changes as the chip forms."""
-    out = tmp_path / "two.mp4"
-    mv = an.animate([runs["sph"], runs["fem"]], out, fps=5)
+    mv, out = movie, movie.path
     sph_t = np.array([t for t, _ in frame_files(runs["sph"])])
     fem_t = np.array([t for t, _ in frame_files(runs["fem"])])
     assert (len(sph_t), len(fem_t)) == (7, 5)
-    assert mv.path == out and mv.n_frames == 7
+    assert out.suffix == ".mp4" and mv.n_frames == 7
     assert np.array_equal(mv.times, sph_t)
     frames = _read_movie(out)
     assert len(frames) == 7
@@ -110,16 +116,66 @@ def test_gif_by_extension_and_when_ffmpeg_is_absent(runs, tmp_path, monkeypatch)
     assert not (tmp_path / "fe2.mp4").exists()
 
 
-def test_pyvista_renderer_same_frames_and_size(runs, tmp_path):
-    """The off-screen VTK renderer gives a movie of the same frames and size, and its panels
-    hold field colours (viridis: more green than red) where the workpiece is."""
-    a = an.animate([runs["sph"], runs["fem"]], tmp_path / "mpl.mp4")
+def test_pyvista_renderer_same_frames_and_size(runs, movie, tmp_path):
+    """The off-screen VTK renderer gives a movie of the same frames and size."""
     b = an.animate([runs["sph"], runs["fem"]], tmp_path / "pv.mp4", renderer="pyvista")
-    assert (b.n_frames, b.size) == (a.n_frames, a.size)
-    last = _read_movie(b.path)[-1].astype(int)
-    panels = last[: last.shape[0] // 2]
-    coloured = (panels[..., 1] - panels[..., 0] > 40).mean()
-    assert coloured > 0.02
+    assert (b.n_frames, b.size) == (movie.n_frames, movie.size)
+    assert len(_read_movie(b.path)) == b.n_frames
+
+
+def _window(scene, w):
+    """The zoom window (x0, x1, y0, y1) [mm] of studies.frames.draw and a pixel mapper."""
+    t0 = scene.t0 * 1e3
+    x0, x1, y0, y1 = -5 * t0, 3 * t0, -3 * t0, 6 * t0
+    h = int(round(w * (y1 - y0) / (x1 - x0)))
+    return (x0, x1, y0, y1), lambda x, y: (((y1 - y) / (y1 - y0) * h).astype(int),
+                                           ((x - x0) / (x1 - x0) * w).astype(int))
+
+
+def test_pyvista_panel_cells_show_their_value_where_they_are(runs):
+    """FE frame rendered by PanelRenderer at 800 px: at the centroid pixel of every live
+    workpiece cell inside the window whose inscribed circle is over 4 px across, the colour is
+    viridis(ε̄p / vmax) to 2/255 — the camera shows exactly the zoom window, the cells are
+    flat-shaded with their own value. SPH frame: every workpiece particle inside the window
+    covers its centre pixel (not the white background)."""
+    import matplotlib
+
+    from cutting import scene as sc
+    from studies.render_pv import PanelRenderer
+
+    vmax = 0.6
+    r = PanelRenderer(vmin=0.0, vmax=vmax)
+    cm = matplotlib.colormaps["viridis"]
+    try:
+        s = sc.load(runs["fem"] / "scene.toml")
+        fr = read_frame(*frame_files(runs["fem"])[-1])
+        img = r.image(fr, s, width_px=800).astype(int)
+        (x0, x1, y0, y1), pix = _window(s, img.shape[1])
+        assert img.shape[0] == int(round(800 * (y1 - y0) / (x1 - x0)))
+        p = fr.points * 1e3
+        a, b, c = (p[fr.triangles[:, k]] for k in range(3))
+        area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
+                            - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+        per = sum(np.linalg.norm(u - v, axis=1) for u, v in ((b, a), (c, b), (a, c)))
+        cen = (a + b + c) / 3
+        wp = (fr.cell_data["alive"] > 0.5) & (fr.cell_data["body"] == 0)
+        inside = (cen[:, 0] > x0) & (cen[:, 0] < x1) & (cen[:, 1] > y0) & (cen[:, 1] < y1)
+        sel = np.flatnonzero(wp & inside & (2 * area / per * 800 / (x1 - x0) > 4))
+        assert len(sel) > 100 and fr.cell_data["eqps"][sel].max() > 0.2
+        rows, cols = pix(cen[sel, 0], cen[sel, 1])
+        want = np.array(cm(np.minimum(fr.cell_data["eqps"][sel] / vmax, 1.0)))[:, :3] * 255
+        assert np.abs(img[rows, cols] - want).max() <= 2.0
+
+        s = sc.load(runs["sph"] / "scene.toml")
+        fr = read_frame(*frame_files(runs["sph"])[-1])
+        img = r.image(fr, s, width_px=800, key=1).astype(int)
+        (x0, x1, y0, y1), pix = _window(s, img.shape[1])
+        q = fr.points[fr.point_data["body"] == 0] * 1e3
+        q = q[(q[:, 0] > x0) & (q[:, 0] < x1) & (q[:, 1] > y0) & (q[:, 1] < y1)]
+        rows, cols = pix(q[:, 0], q[:, 1])
+        assert len(q) > 100 and (img[rows, cols].min(axis=1) < 250).all()
+    finally:
+        r.close()
 
 
 def test_pyvista_pvd_reader_reads_our_series_as_we_do(runs):
