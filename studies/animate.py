@@ -7,7 +7,8 @@ panel of the force histories of all of them (Fc solid, Ft dashed, N/mm against t
 with a marker at the time shown.
 
 The time axis (:func:`schedule`): the movie's times are the frame times of the run whose frames
-are closest together, continued at that interval until the longest run ends. At movie time T
+are closest together, continued by the later frames of the other runs until the longest run
+ends. At movie time T
 each run shows its nearest earlier frame — the last one written at or before T. The engines
 write a frame at the first step past each nominal time (``cutting.driver``), so two runs'
 frames of one nominal time differ by up to a time step; a frame up to :data:`TOL` of a movie
@@ -113,21 +114,21 @@ def schedule(times: list[np.ndarray], tol: float = TOL) -> tuple[np.ndarray, np.
     """(T, pick): the movie times T (k,) and, for each movie time and run, the index of the
     run's frame shown, pick (k, runs) — the last frame written at or before T + tol·ΔT.
 
-    ``times`` are the frame times of each run, increasing. ΔT is the smallest median frame
-    interval of the runs; T is the frame times of that run, continued every ΔT past its end
+    ``times`` are the frame times of each run, increasing. The runs are taken from the one whose
+    frames are closest together (smallest median interval ΔT) to the coarsest: T is the first
+    run's frame times, then the frame times of each next run that come later than
+    T[-1] + tol·ΔT — so every movie time is a frame time of some run, and the movie goes on
     until the last frame of every run is shown.
     """
     times = [np.asarray(t, float) for t in times]
-    gaps = [np.median(np.diff(t)) for t in times if len(t) > 1]
-    if not gaps or min(gaps) <= 0:
+    gap = [float(np.median(np.diff(t))) if len(t) > 1 else np.inf for t in times]
+    dT = min(gap)
+    if not np.isfinite(dT) or dT <= 0:
         return np.zeros(1), np.zeros((1, len(times)), int)
-    clock = int(np.argmin([np.median(np.diff(t)) if len(t) > 1 else np.inf for t in times]))
-    dT = min(gaps)
-    T = list(times[clock])
-    end = max(t[-1] for t in times)
-    while T[-1] + tol * dT < end:
-        T.append(T[-1] + dT)
-    T = np.array(T)
+    T = np.array([], float)
+    for j in np.argsort(gap, kind="stable"):
+        later = times[j] if not len(T) else times[j][times[j] > T[-1] + tol * dT]
+        T = np.concatenate([T, later])
     pick = np.stack([np.clip(np.searchsorted(t, T + tol * dT, side="right") - 1, 0, None)
                      for t in times], axis=1)
     return T, pick
@@ -173,7 +174,7 @@ def _writer(path: Path, fps: float):
     import imageio.v2 as iio
 
     if path.suffix.lower() == ".mp4":
-        return iio.get_writer(path, format="FFMPEG", fps=fps, codec="libx264", quality=8,
+        return iio.get_writer(path, format="FFMPEG", fps=fps, codec="libx264", quality=5,
                               macro_block_size=16, pixelformat="yuv420p")
     return iio.get_writer(path, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
 

@@ -116,7 +116,7 @@ class MovieFigure:
                 if len(ys):
                     lo, hi = min(lo, float(ys.min())), max(hi, float(ys.max()))
             self.markers.append(ax.axvline(0.0, color=c, lw=1.0, alpha=0.8))
-        ax.set_xlim(0, max(xmax, 1e-9))
+        ax.set_xlim(0, 1.01 * max(xmax, 1e-9))  # a marker at the end stays off the spine
         pad = 0.3 * max(hi - lo, 1e-9)  # scaled to the averages: raw samples may leave it
         ax.set_ylim(lo - pad, hi + pad)
         ax.axhline(0.0, color="0.5", lw=0.5)

@@ -23,6 +23,8 @@ class PanelRenderer:
         import pyvista as pv
 
         pv.OFF_SCREEN = True
+        # VTK tries an X display before EGL/OSMesa and warns when there is none: errors only
+        pv.vtk_verbosity("error")
         self.pv = pv
         self.cmap, self.clim, self.zoom = cmap, (vmin, vmax), zoom
         self.plotters: dict = {}

@@ -72,12 +72,13 @@ def test_schedule_nearest_earlier_frame_on_one_axis():
 
 
 def test_schedule_continues_past_the_finest_run():
-    """A (every 1.0) ends at 2.0; B (every 2.0) runs to 6.0: the movie goes on every 1.0 until
-    B's last frame is shown, A holding its last frame."""
+    """A (every 1.0) ends at 2.0 (distorted); B (every 2.0) runs to 6.0: past A's end the movie
+    goes on at B's later frames 4.0 and 6.0 (every movie time is some run's frame time), A
+    holding its last frame."""
     T, pick = an.schedule([np.arange(3.0), np.arange(4) * 2.0])
-    assert np.allclose(T, np.arange(7.0))
-    assert pick[:, 0].tolist() == [0, 1, 2, 2, 2, 2, 2]
-    assert pick[:, 1].tolist() == [0, 0, 1, 1, 2, 2, 3]
+    assert np.array_equal(T, [0.0, 1.0, 2.0, 4.0, 6.0])
+    assert pick[:, 0].tolist() == [0, 1, 2, 2, 2]
+    assert pick[:, 1].tolist() == [0, 0, 1, 2, 3]
 
 
 def test_movie_of_two_runs_frames_size_and_common_time(runs, movie):
