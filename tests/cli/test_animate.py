@@ -262,3 +262,32 @@ def test_bad_options_exit_2_one_line(runs, tmp_path, args, named):
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and named in lines[0] and "Traceback" not in r.stderr, r.stderr
+
+
+class _Case:
+    """What fig2's movie helper reads of a study case: its folder and label."""
+
+    def __init__(self, folder, label):
+        self._folder, self.label = folder, label
+
+    def folder(self, root):
+        return self._folder
+
+
+def test_fig2_report_links_its_movie_and_survives_a_bad_case(runs, tmp_path):
+    """fig2's report gets fig2_movie.mp4 of its cases, linked from the README text; a case
+    folder that cannot be animated gives one 'No movie' line and the report goes on."""
+    from studies.base import Report
+    from studies.fig2 import _movie
+
+    rep = Report(tmp_path / "fig2", "t")
+    _movie(rep, [_Case(runs["fem"], "FE erosion"), _Case(runs["sph"], "SPH cut_line")], None)
+    text = "\n".join(rep.lines)
+    assert "[fig2_movie.mp4](fig2_movie.mp4)" in text and "7 frames" in text
+    assert len(_read_movie(rep.folder / "fig2_movie.mp4")) == 7
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    rep2 = Report(tmp_path / "fig2b", "t")
+    _movie(rep2, [_Case(empty, "broken")], None)
+    assert any(line.startswith("No movie:") and str(empty) in line for line in rep2.lines)
+    assert not (rep2.folder / "fig2_movie.mp4").exists()
