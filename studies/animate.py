@@ -216,9 +216,10 @@ def animate(folders, out, *, field: str = "eqps", fps: float = 6.0, vmax: float 
             for k, Tk in enumerate(T):
                 w.append_data(mf.render(Tk, pick[k]))
         os.replace(tmp, out)
-    except OSError as exc:
-        raise SceneError(f"cannot write the movie ({exc.strerror or exc})", key="--out",
-                         file=str(out)) from None
+    except (OSError, RuntimeError) as exc:  # full disk, or ffmpeg stopping (imageio-ffmpeg)
+        msg = getattr(exc, "strerror", None) or str(exc).strip().splitlines()[-1:] or [""]
+        raise SceneError(f"cannot write the movie ({msg if isinstance(msg, str) else msg[0]})",
+                         key="--out", file=str(out)) from None
     finally:
         mf.close()
         if os.path.exists(tmp):
