@@ -291,3 +291,32 @@ def test_fig2_report_links_its_movie_and_survives_a_bad_case(runs, tmp_path):
     _movie(rep2, [_Case(empty, "broken")], None)
     assert any(line.startswith("No movie:") and str(empty) in line for line in rep2.lines)
     assert not (rep2.folder / "fig2_movie.mp4").exists()
+
+
+def test_writer_failing_mid_movie_keeps_the_older_movie(runs, tmp_path, monkeypatch):
+    """ffmpeg stopping (RuntimeError from imageio-ffmpeg) or a full disk (OSError) while frames
+    are written: one --out SceneError, the older movie at --out untouched, no part file left."""
+    from cutting.errors import SceneError
+
+    class Broken:
+        def __init__(self, exc):
+            self.exc = exc
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *a):
+            return False
+
+        def append_data(self, img):
+            raise self.exc
+
+    out = tmp_path / "keep.mp4"
+    for exc in (RuntimeError("ffmpeg stopped\nbroken pipe"), OSError(28, "No space left")):
+        out.write_bytes(b"an older movie")
+        monkeypatch.setattr(an, "_writer", lambda path, fps, exc=exc: Broken(exc))
+        with pytest.raises(SceneError) as err:
+            an.animate([runs["sph"]], out)
+        assert err.value.key == "--out" and str(out) in str(err.value)
+        assert out.read_bytes() == b"an older movie"
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.mp4"]
