@@ -69,26 +69,14 @@ def run_label(scene, summary: dict | None, method: str) -> str:
 
 def load_run(folder, label: str | None = None) -> Run:
     """Read the run folder ``folder``; bad input is one :class:`SceneError` naming the file."""
-    from cutting import results
     from cutting import scene as sc
-    from studies.frames import frame_files
+    from studies.frames import run_files
 
     folder = Path(folder)
     if not (folder / "scene.toml").is_file():
         raise SceneError("not a run folder (no scene.toml)", file=str(folder))
     scene = sc.load(folder / "scene.toml")
-    path = folder / "frames.pvd"
-    try:
-        frames = frame_files(folder)
-        path = folder / "history.csv"
-        hist = results.read_history(path)
-        path = folder / "summary.json"
-        summ = results.read_summary(folder)
-    except FileNotFoundError:
-        raise SceneError("missing", file=str(path)) from None
-    except (UnicodeDecodeError, ValueError, IndexError, KeyError) as exc:
-        raise SceneError(f"cannot be read ({type(exc).__name__}): not a cutbench result file",
-                         file=str(path)) from None
+    frames, hist, summ = run_files(folder)
     if not frames:
         raise SceneError("the run has no frames (frames.pvd missing or empty)", file=str(folder))
     method = (summ or {}).get("method")

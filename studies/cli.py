@@ -146,26 +146,15 @@ def cmd_run(args) -> int:
 
 
 def _read_run(run):
-    """(last frame, history, summary) of the run folder ``run``; a file that cannot be read
-    (not text, truncated, not its format) is one error naming it: a finished run's files are
-    read strictly (:func:`cutting.integrity.check_run`), an unfinished run's frames too."""
-    from cutting import integrity, results
-    from studies.frames import last_frame
+    """(last frame, history, summary) of the run folder ``run``
+    (:func:`studies.frames.run_files`: bad files are one error naming them)."""
+    from studies.frames import read_frame, run_files
 
-    if integrity.check_run(run) is None and (run / "frames.pvd").exists():
-        integrity.check_frames(run)
-    path = run / "frames.pvd"
+    files, h, summ = run_files(run)
     try:
-        fr = last_frame(run)
-        path = run / "history.csv"
-        h = results.read_history(path)
-        path = run / "summary.json"
-        return fr, h, results.read_summary(run)
+        return (read_frame(*files[-1]) if files else None), h, summ
     except FileNotFoundError:
-        raise SceneError("missing", file=str(path)) from None
-    except (UnicodeDecodeError, ValueError, IndexError, KeyError) as exc:
-        raise SceneError(f"cannot be read ({type(exc).__name__}): not a cutbench result file",
-                         file=str(path)) from None
+        raise SceneError("missing (listed in frames.pvd)", file=str(files[-1][1])) from None
 
 
 def cmd_plot(args) -> int:

@@ -57,6 +57,31 @@ def read_frame(t: float, path: Path) -> Frame:
     return Frame(t, m.points[:, :2], tri, dict(m.point_data), cdata)
 
 
+def run_files(folder):
+    """(frame files, history, summary or None) of the run folder ``folder``, for ``plot`` and
+    ``animate``: a finished run's files are read strictly (:func:`cutting.integrity.check_run`),
+    an unfinished run's frames too; a file that cannot be read (not text, truncated, not its
+    format) is one :class:`cutting.errors.SceneError` naming it."""
+    from cutting import integrity, results
+    from cutting.errors import SceneError
+
+    folder = Path(folder)
+    if integrity.check_run(folder) is None and (folder / "frames.pvd").exists():
+        integrity.check_frames(folder)
+    path = folder / "frames.pvd"
+    try:
+        files = frame_files(folder)
+        path = folder / "history.csv"
+        hist = results.read_history(path)
+        path = folder / "summary.json"
+        return files, hist, results.read_summary(folder)
+    except FileNotFoundError:
+        raise SceneError("missing", file=str(path)) from None
+    except (UnicodeDecodeError, ValueError, IndexError, KeyError) as exc:
+        raise SceneError(f"cannot be read ({type(exc).__name__}): not a cutbench result file",
+                         file=str(path)) from None
+
+
 def last_frame(folder) -> Frame | None:
     files = frame_files(folder)
     return read_frame(*files[-1]) if files else None
