@@ -90,8 +90,10 @@ def test_element_deletion_mass_and_contact_follow():
 def _check_run(out, summary):
     assert summary["status"] in ("complete", "distorted")
     assert not results.validate_summary(summary)
-    text = (out / "summary.json").read_text()
-    assert "NaN" not in text and "Infinity" not in text and "null" not in text.split(
+    def no_constant(name):  # json.loads calls this for NaN, Infinity, -Infinity only
+        raise AssertionError(f"summary.json holds {name}")
+
+    json.loads((out / "summary.json").read_text(), parse_constant=no_constant) and "null" not in text.split(
         '"steady"')[0]
     if summary["status"] == "distorted":
         d = summary["distortion"]
@@ -225,5 +227,7 @@ def test_time_step_collapse_ends_the_run_distorted(tmp_path, monkeypatch):
     assert d["det_J"] > 0.0 and d["step"] == summary["steps"]  # crushed, not inverted
     assert all(map(math.isfinite, [*d["centroid"], *sum(d["jacobian"], [])]))
     assert summary["time"] < scene.process.duration
-    text = (out / "summary.json").read_text()
-    assert "NaN" not in text and "Infinity" not in text
+    def no_constant(name):  # json.loads calls this for NaN, Infinity, -Infinity only
+        raise AssertionError(f"summary.json holds {name}")
+
+    json.loads((out / "summary.json").read_text(), parse_constant=no_constant)
