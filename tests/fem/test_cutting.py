@@ -87,14 +87,22 @@ def test_element_deletion_mass_and_contact_follow():
     assert model.energy.mass_lost > 0.0
 
 
+def strict_json(path) -> str:
+    """The text of the JSON file ``path`` after parsing it with NaN / Infinity refused (a
+    reason may say "NaN" in words; a value may not)."""
+    def no_constant(name):  # json.loads calls this for NaN, Infinity, -Infinity only
+        raise AssertionError(f"{path} holds {name}")
+
+    text = path.read_text()
+    json.loads(text, parse_constant=no_constant)
+    return text
+
+
 def _check_run(out, summary):
     assert summary["status"] in ("complete", "distorted")
     assert not results.validate_summary(summary)
-    def no_constant(name):  # json.loads calls this for NaN, Infinity, -Infinity only
-        raise AssertionError(f"summary.json holds {name}")
-
-    json.loads((out / "summary.json").read_text(), parse_constant=no_constant) and "null" not in text.split(
-        '"steady"')[0]
+    text = strict_json(out / "summary.json")
+    assert "null" not in text.split('"steady"')[0]
     if summary["status"] == "distorted":
         d = summary["distortion"]
         assert {"step", "time", "cell", "centroid", "jacobian", "det_J"} <= set(d)
@@ -227,7 +235,4 @@ def test_time_step_collapse_ends_the_run_distorted(tmp_path, monkeypatch):
     assert d["det_J"] > 0.0 and d["step"] == summary["steps"]  # crushed, not inverted
     assert all(map(math.isfinite, [*d["centroid"], *sum(d["jacobian"], [])]))
     assert summary["time"] < scene.process.duration
-    def no_constant(name):  # json.loads calls this for NaN, Infinity, -Infinity only
-        raise AssertionError(f"summary.json holds {name}")
-
-    json.loads((out / "summary.json").read_text(), parse_constant=no_constant)
+    strict_json(out / "summary.json")
