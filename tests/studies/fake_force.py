@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 from cutting import results
+from tests.studies.fake_engine import _folder
 
 
 def coefficients(rake_deg):
@@ -20,6 +21,7 @@ def coefficients(rake_deg):
 def run(scene, method, out, *, resume=False, progress=False):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    _folder(out, scene, method)  # the files of a finished run folder
     rake = round(math.degrees(scene.tool.rake), 9)
     c = coefficients(rake)
     t0 = scene.t0
