@@ -29,9 +29,11 @@ def _study_process(root, steps):
 
 
 def test_two_studies_on_one_cache_compute_each_case_once(tmp_path):
-    """Study B starts while study A computes its first case: B waits for the cases A holds
-    and reads their results; every case runs exactly once, nothing is set aside."""
-    steps = 20  # 1 s a case
+    """Study B starts while study A computes its first case: whichever reaches a case the
+    other holds waits for it and reads its result (under load B may start late and take a
+    case before A, so either may be the one that waits); every case runs exactly once,
+    nothing is set aside."""
+    steps = 60  # 3 s a case: B starts (imports) well within A's run even on a loaded machine
     cs = cases(steps)
     a = _study_process(tmp_path, steps)
     first = cs[0].folder(tmp_path) / "checkpoint.json"
@@ -44,7 +46,7 @@ def test_two_studies_on_one_cache_compute_each_case_once(tmp_path):
     for c in cs:
         assert calls(c.folder(tmp_path)) == ["start resume=False from=0"]
         assert case_status(c.folder(tmp_path)) == "done"
-    assert "another process is computing this case" in out_b[1]
+    assert "another process is computing this case" in out_a[1] + out_b[1]
     assert not list(tmp_path.rglob("*.damaged-*"))
     assert all(c.folder(tmp_path).with_name(c.folder(tmp_path).name + ".lock").exists()
                for c in cs)
