@@ -108,6 +108,19 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
             "exponent": Param(4.0, "n in (W(r)/W(Δp))^n", gt=0.0)}),
     _e("kernel_correction", "kernel-gradient correction (Bonet–Lok): exact gradients of "
                             "linear fields", sph={}),
+    _e("particle_shifting", "particle shifting against the tensile instability (δ⁺-SPH: "
+                            "Lind et al. 2012; Sun et al. 2017): each particle moves down the "
+                            "concentration gradient, tangentially at free surfaces, and its "
+                            "state is carried by a first-order Taylor step",
+       sph={"coefficient": Param(4.0, "A in δr = −A h U Δt ∇C̃ (A = 4: Sun et al. 2017's "
+                                      "CFL·Ma·(2h)²; U the largest particle speed)", ge=0.0),
+            "max_shift": Param(0.1, "largest shift per step, in particle spacings", gt=0.0,
+                               le=0.5),
+            "repulsion": Param(0.2, "R of the short-range term R (W/W(Δp))⁴ in ∇C̃ (Lind et "
+                                    "al. 2012, Sun et al. 2017)", ge=0.0),
+            "surface": Param(0.95, "Shepard sum below which a particle is on a free surface "
+                                   "(0.76 on a lattice face, 0.99 one row in, at h = 1.3 Δx)",
+                             gt=0.0, le=1.0)}),
     _e("element_deletion", "element death (report Fig. 2): a cell whose criterion reaches its "
                            "critical value stops carrying stress",
        fem={"criterion": Param("eqps", "'eqps' (critical ε̄p) or 'tearing' (tearing parameter)",

@@ -9,8 +9,9 @@ Phases of the step at which rows attach functions (``hooks``), in step order:
 ``smoothing`` (after the stress update, before the stress matrix: conservative smoothing),
 ``tearing`` (after smoothing, before the stress matrix: tearing-parameter failure,
 :mod:`sph.tearing`), ``contact`` (after the internal force: tool contact), ``forces`` (after
-contact: any further force on the particles, added to ``sim.force``). Array sizes: ``"n"``
-particles.
+contact: any further force on the particles, added to ``sim.force``; particle shifting,
+:mod:`sph.shifting`, moves the particles there, after the forces at their old positions are
+known). Array sizes: ``"n"`` particles.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numpy as np
 from cutting.effect_table import EffectTable, Row
 
 from . import contact as ct
+from .shifting import shift_pass, surface_pass
 from .smoothing import conservative_smoothing
 from .tearing import tearing_failure
 
@@ -29,8 +31,8 @@ from .tearing import tearing_failure
 ORDER = ("neighbour_search", "velocity_gradient", "continuity", "jaumann_rotation",
          "kernel_correction", "radial_return", "hooke_update", "tearing_failure",
          "internal_force", "monaghan_viscosity", "monaghan_artificial_stress", "body_contact",
-         "rigid_contact", "coulomb_friction", "conservative_smoothing", "mass_scaling", "kick",
-         "drift")
+         "rigid_contact", "coulomb_friction", "particle_shifting", "conservative_smoothing",
+         "mass_scaling", "kick", "drift")
 PHASES = ("smoothing", "tearing", "contact", "forces")
 F8, U1 = np.float64, np.uint8
 
@@ -112,6 +114,43 @@ def _setup_friction(sim, p):
     sim.mu = float(sim.friction)
 
 
+def _setup_shifting(sim, p):
+    """Constants of the shift; ``sim.shift_mask``: the particles it may move — those of the
+    body in contact with the tool (every body without a tool: an elastic tool is not shifted)
+    with no prescribed velocity component."""
+    sim.ps_coef, sim.ps_cap = float(p["coefficient"]), float(p["max_shift"])
+    sim.ps_rep, sim.ps_surface = float(p["repulsion"]), float(p["surface"])
+    free = sim.fix.sum(1) == 0
+    if sim.work >= 0:
+        free &= sim.body == sim.work
+    sim.shift_mask = free.astype(np.uint8)
+
+
+def _shift(sim, dt):
+    """Particle shifting (:mod:`sph.shifting`) with U the largest speed of the particles it
+    may move; the new state is copied into the engine's arrays."""
+    if dt == 0.0 or not sim.shift_mask.any():
+        return
+    nl = sim.nl
+    U = float(np.sqrt((sim.v[sim.shift_mask == 1] ** 2).sum(1)).max())
+    surface_pass(sim.x, sim.h, sim.mass, sim.rho, nl.nbr, nl.nn, sim.ps_S, sim.ps_n,
+                 sim.ps_uni)
+    shift_pass(sim.x, sim.v, sim.rho, sim.mass, sim.minert, sim.h, sim.spacing, sim.sig,
+               sim.eqps, sim.T, nl.nbr, nl.nn, sim.shift_mask, sim.ps_S, sim.ps_n, sim.ps_uni,
+               sim.ps_coef * U * dt, sim.ps_cap, sim.ps_rep, 1.0 / sim.h_over_dx,
+               sim.ps_surface, sim.mat_id, sim.mats, sim._x2, sim._pv2, sim._rho2, sim._psig2,
+               sim._eq2 if sim.eqps is not None else None,
+               sim._T2 if sim.T is not None else None, sim.shift_dr, sim.shift_w, sim._psg)
+    np.copyto(sim.x, sim._x2)
+    np.copyto(sim.v, sim._pv2)
+    np.copyto(sim.rho, sim._rho2)
+    np.copyto(sim.sig, sim._psig2)
+    if sim.eqps is not None:
+        np.copyto(sim.eqps, sim._eq2)
+    if sim.T is not None:
+        np.copyto(sim.T, sim._T2)
+
+
 def _has_tool(sim):
     return sim.tool_geometry is not None
 
@@ -141,6 +180,14 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
                 "_sig2": (("n", 4), F8), "_dsig": (("n", 4), F8)},
         params=("coefficient",), kernels=("conservative_smoothing",), checkpoint=("S", "cs_w"),
         energies={"viscous": "cs_w"}, hooks={"smoothing": _smooth}, setup=_setup_smoothing),
+    Row("particle_shifting",
+        arrays={"shift_w": (("n",), F8), "shift_dr": (("n", 2), F8), "ps_S": (("n",), F8),
+                "ps_n": (("n", 2), F8), "ps_uni": (("n",), U1), "_x2": (("n", 2), F8),
+                "_pv2": (("n", 2), F8), "_rho2": (("n",), F8), "_psig2": (("n", 4), F8),
+                "_eq2": (("n",), F8), "_T2": (("n",), F8), "_psg": (("n", 18), F8)},
+        params=("coefficient", "max_shift", "repulsion", "surface"),
+        kernels=("particle_shifting",), checkpoint=("shift_w",),
+        energies={"other": "shift_w"}, hooks={"forces": _shift}, setup=_setup_shifting),
     Row("mass_scaling", params=("factor",), kernels=("mass_scaling",),
         setup=_setup_mass_scaling),
     Row(None, when=_has_tool,

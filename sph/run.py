@@ -107,7 +107,8 @@ class SPHEngine:
             "kernels": sim.kernels,
             "tearing_stress": sim.tear_stress,
             "dissipation": {name: float(np.sum(w)) for name, w in (
-                ("artificial_viscosity", sim.visc_w), ("conservative_smoothing", sim.cs_w))
+                ("artificial_viscosity", sim.visc_w), ("conservative_smoothing", sim.cs_w),
+                ("particle_shifting", sim.shift_w))
                 if w is not None},
             "threads": numba.get_num_threads(),
             "particle_steps_per_s": rate if math.isfinite(rate) else None,

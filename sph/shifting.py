@@ -1,0 +1,222 @@
+r"""Particle shifting (δ⁺-SPH form), the ``particle_shifting`` effect.
+
+Under sustained tension SPH particles pair up and open voids (the tensile instability); the
+particle arrangement, not the material, turns porous. Shifting moves each particle a small
+distance down the gradient of the particle concentration, off its material path, and carries
+the state to the new position (an ALE step of one particle)::
+
+    ∇C̃_i = Σ_j V_j [1 + R (W_ij / W(Δp, h_ij))⁴] ∇_i W_ij     (Lind et al. 2012, JCP 231;
+                                                                 Sun et al. 2017, CPC 211)
+    δr_i = −A h_i U Δt ∇C̃_i
+
+``R`` (``repulsion``) adds a short-range push against pairing (``Δp = h_ij / (h/Δx)`` the
+initial spacing). ``A h U Δt`` is the δ⁺-SPH coefficient ``CFL·Ma·(2h)²`` written with the
+step taken: ``CFL·Ma = U Δt (c + U) / (h c) ≈ U Δt / h``, so ``A = 4`` is Sun et al.'s value;
+``U`` is the largest speed of the shifted particles at the step (in the cutting frame the tool
+is fixed, so that is about the cutting speed; like δ⁺-SPH's Mach number it is not Galilean
+invariant: a still body is not shifted). The shift per unit time then depends neither on the
+time step nor on mass scaling. It is capped at ``max_shift`` × the particle's spacing per step.
+
+Free surfaces (and the workpiece's faces on the tool: the kernel sums see only the same body)
+must not be pushed outwards: with the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included; 1 in
+the bulk, 0.76 on the face of a square lattice at h = 1.3 Δx, 0.99 one row in) a particle with
+``S_i < surface`` or with such a neighbour keeps only the tangential part
+``(I − n n) δr`` (Sun et al. 2017), ``n`` the direction of ∇S at itself or, in the second case,
+at its nearest surface neighbour. A particle with a neighbour of another smoothing length (the
+boundary between resolution bands, where ∇C̃ ≠ 0 on the ordered lattice) or a prescribed
+velocity component is not shifted.
+
+The state is carried by a first-order Taylor step, for σ (4 components), ε̄p, T, ρ and v::
+
+    φ_i ← φ_i + δr_i · ∇φ_i,      ∇φ_i = C_i Σ_j V_j (φ_j − φ_i) ∇_i W_ij
+
+with the Bonet–Lok correction ``C_i = B_i^{-T}`` of :mod:`sph.physics` computed here whether or
+not ``kernel_correction`` is on, so a linear field is carried exactly (where ``det B > 10⁻²``;
+elsewhere the plain gradient). Masses do not change; the momentum changes by ``Σ m'_i ∇v_i δr_i``
+(zero for a uniform velocity); the kinetic and elastic energy the step changes go to
+``shift_w`` (the energy term ``other``), so the balance stays closed and the term is reported.
+
+Two passes (:func:`surface_pass`, then :func:`shift_pass`), each reading the state at the start
+of the step, so the result does not depend on the order of the particles.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from cutting.laws import M_G, M_LAM, elastic_energy_density
+
+from .smoothing_kernel import grad_factor, w_cubic
+
+
+@njit(cache=True, parallel=True)
+def surface_pass(x, h, mass, rho, nbr, nn, S, nrm, uni):
+    """Shepard sum S_i (self included), the unit direction of ∇S_i in ``nrm`` (zero when ∇S_i
+    vanishes) and ``uni[i]`` = 1 when every neighbour has particle i's smoothing length."""
+    n = x.shape[0]
+    for i in prange(n):
+        xi = x[i, 0]
+        yi = x[i, 1]
+        hi = h[i]
+        s = mass[i] / rho[i] * w_cubic(0.0, hi)
+        gx = 0.0
+        gy = 0.0
+        same = 1
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r = math.sqrt(ex * ex + ey * ey)
+            hij = 0.5 * (hi + h[j])
+            if r >= 2.0 * hij:
+                continue
+            if abs(h[j] - hi) > 1e-9 * hi:
+                same = 0
+            Vj = mass[j] / rho[j]
+            s += Vj * w_cubic(r, hij)
+            F = grad_factor(r, hij)
+            gx += Vj * F * ex
+            gy += Vj * F * ey
+        S[i] = s
+        g = math.sqrt(gx * gx + gy * gy)
+        nrm[i, 0] = gx / g if g > 0.0 else 0.0
+        nrm[i, 1] = gy / g if g > 0.0 else 0.0
+        uni[i] = same
+
+
+@njit(cache=True, parallel=True)
+def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, nbr, nn, mask, S, nrm, uni,
+               dcoef, cap, rep, q0, surface, mat_id, mats, x_out, v_out, rho_out, sig_out,
+               eq_out, T_out, dr, shift_w, gf):
+    """Shift of every particle (``dcoef`` = A U Δt, ``cap`` × spacing at most, ``rep`` = R,
+    ``q0`` = Δp/h) and its Taylor-carried state into the ``*_out`` arrays; the shift in ``dr``;
+    the kinetic and elastic energy it removes added to ``shift_w``; ``gf`` (n, 18) scratch for
+    the gradient sums. ``eqps``/``T`` (and their outputs) are None when their effect is off."""
+    n = x.shape[0]
+    for i in prange(n):
+        x_out[i, 0] = x[i, 0]
+        x_out[i, 1] = x[i, 1]
+        v_out[i, 0] = v[i, 0]
+        v_out[i, 1] = v[i, 1]
+        rho_out[i] = rho[i]
+        for a in range(4):
+            sig_out[i, a] = sig[i, a]
+        if eqps is not None:
+            eq_out[i] = eqps[i]
+        if T is not None:
+            T_out[i] = T[i]
+        dr[i, 0] = 0.0
+        dr[i, 1] = 0.0
+        if mask[i] == 0 or uni[i] == 0 or nn[i] == 0:
+            continue
+        xi = x[i, 0]
+        yi = x[i, 1]
+        hi = h[i]
+        b00 = 0.0
+        b01 = 0.0
+        b10 = 0.0
+        b11 = 0.0
+        cx = 0.0
+        cy = 0.0
+        # Σ V_j (φ_j − φ_i) ∇W for φ = σxx, σyy, σzz, σxy, vx, vy, ρ, ε̄p, T
+        for a in range(18):
+            gf[i, a] = 0.0
+        near = S[i] < surface
+        nx = nrm[i, 0]
+        ny = nrm[i, 1]
+        rnear = 1e300
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r = math.sqrt(ex * ex + ey * ey)
+            hij = 0.5 * (hi + h[j])
+            if r >= 2.0 * hij:
+                continue
+            F = grad_factor(r, hij)
+            gx = F * ex
+            gy = F * ey
+            Vj = mass[j] / rho[j]
+            b00 -= Vj * ex * gx
+            b01 -= Vj * ex * gy
+            b10 -= Vj * ey * gx
+            b11 -= Vj * ey * gy
+            fw = 1.0 + rep * (w_cubic(r, hij) / w_cubic(q0 * hij, hij)) ** 4
+            cx += Vj * fw * gx
+            cy += Vj * fw * gy
+            if S[i] >= surface and S[j] < surface and r < rnear:
+                near = True
+                rnear = r
+                nx = nrm[j, 0]
+                ny = nrm[j, 1]
+            for a in range(4):
+                d = Vj * (sig[j, a] - sig[i, a])
+                gf[i, 2 * a] += d * gx
+                gf[i, 2 * a + 1] += d * gy
+            for a in range(2):
+                d = Vj * (v[j, a] - v[i, a])
+                gf[i, 8 + 2 * a] += d * gx
+                gf[i, 9 + 2 * a] += d * gy
+            d = Vj * (rho[j] - rho[i])
+            gf[i, 12] += d * gx
+            gf[i, 13] += d * gy
+            if eqps is not None:
+                d = Vj * (eqps[j] - eqps[i])
+                gf[i, 14] += d * gx
+                gf[i, 15] += d * gy
+            if T is not None:
+                d = Vj * (T[j] - T[i])
+                gf[i, 16] += d * gx
+                gf[i, 17] += d * gy
+        sx = -dcoef * hi * cx
+        sy = -dcoef * hi * cy
+        if near:
+            sn = sx * nx + sy * ny
+            sx -= sn * nx
+            sy -= sn * ny
+        s = math.sqrt(sx * sx + sy * sy)
+        lim = cap * spacing[i]
+        if s > lim:
+            sx *= lim / s
+            sy *= lim / s
+        if sx == 0.0 and sy == 0.0:
+            continue
+        c00 = 1.0
+        c01 = 0.0
+        c10 = 0.0
+        c11 = 1.0
+        det = b00 * b11 - b01 * b10
+        if det > 1.0e-2:
+            c00 = b11 / det
+            c01 = -b10 / det
+            c10 = -b01 / det
+            c11 = b00 / det
+        # δr · ∇φ with ∇φ = C G:  δr · C G = (Cᵀ δr) · G
+        tx = c00 * sx + c10 * sy
+        ty = c01 * sx + c11 * sy
+        dr[i, 0] = sx
+        dr[i, 1] = sy
+        x_out[i, 0] = xi + sx
+        x_out[i, 1] = yi + sy
+        for a in range(4):
+            sig_out[i, a] = sig[i, a] + tx * gf[i, 2 * a] + ty * gf[i, 2 * a + 1]
+        nvx = v[i, 0] + tx * gf[i, 8] + ty * gf[i, 9]
+        nvy = v[i, 1] + tx * gf[i, 10] + ty * gf[i, 11]
+        v_out[i, 0] = nvx
+        v_out[i, 1] = nvy
+        rho_out[i] = rho[i] + tx * gf[i, 12] + ty * gf[i, 13]
+        if eqps is not None:
+            eq_out[i] = max(eqps[i] + tx * gf[i, 14] + ty * gf[i, 15], 0.0)
+        if T is not None:
+            T_out[i] = max(T[i] + tx * gf[i, 16] + ty * gf[i, 17], 0.0)
+        lam = mats[mat_id[i], M_LAM]
+        G = mats[mat_id[i], M_G]
+        e0 = mass[i] / rho[i] * elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2],
+                                                       sig[i, 3], lam, G)
+        e1 = mass[i] / rho_out[i] * elastic_energy_density(sig_out[i, 0], sig_out[i, 1],
+                                                           sig_out[i, 2], sig_out[i, 3], lam, G)
+        k0 = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]
+        k1 = nvx * nvx + nvy * nvy
+        shift_w[i] -= 0.5 * minert[i] * (k1 - k0) + (e1 - e0)
