@@ -113,7 +113,7 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                             "concentration gradient, tangentially at free surfaces, and its "
                             "state is carried by a first-order Taylor step",
        sph={"coefficient": Param(4.0, "A in δr = −A h U Δt ∇C̃ (A = 4: Sun et al. 2017's "
-                                      "CFL·Ma·(2h)²; U the largest particle speed)", ge=0.0),
+                                      "CFL·Ma·(2h)²; U the RMS particle speed)", ge=0.0),
             "max_shift": Param(0.1, "largest shift per step, in particle spacings", gt=0.0,
                                le=0.5),
             "repulsion": Param(0.2, "R of the short-range term R (W/W(Δp))⁴ in ∇C̃ (Lind et "

@@ -12,10 +12,12 @@ the state to the new position (an ALE step of one particle)::
 ``R`` (``repulsion``) adds a short-range push against pairing (``Δp = h_ij / (h/Δx)`` the
 initial spacing). ``A h U Δt`` is the δ⁺-SPH coefficient ``CFL·Ma·(2h)²`` written with the
 step taken: ``CFL·Ma = U Δt (c + U) / (h c) ≈ U Δt / h``, so ``A = 4`` is Sun et al.'s value;
-``U`` is the largest speed of the shifted particles at the step (in the cutting frame the tool
-is fixed, so that is about the cutting speed; like δ⁺-SPH's Mach number it is not Galilean
-invariant: a still body is not shifted). The shift per unit time then depends neither on the
-time step nor on mass scaling. It is capped at ``max_shift`` × the particle's spacing per step.
+``U`` is the root-mean-square speed of the particles that may be shifted, at the step (δ⁺-SPH
+uses a reference maximum speed; the RMS is that of the bulk, not of one fast particle at the
+tool tip; in the cutting frame the tool is fixed, so it is about the cutting speed; like
+δ⁺-SPH's Mach number it is not Galilean invariant: a still body is not shifted). The shift per
+unit time then depends neither on the time step nor on mass scaling. It is capped at
+``max_shift`` × the particle's spacing per step.
 
 Free surfaces (and the workpiece's faces on the tool: the kernel sums see only the same body)
 must not be pushed outwards: with the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included; 1 in
@@ -32,7 +34,12 @@ The state is carried by a first-order Taylor step, for σ (4 components), ε̄p,
 
 with the Bonet–Lok correction ``C_i = B_i^{-T}`` of :mod:`sph.physics` computed here whether or
 not ``kernel_correction`` is on, so a linear field is carried exactly (where ``det B > 10⁻²``;
-elsewhere the plain gradient). Masses do not change; the momentum changes by ``Σ m'_i ∇v_i δr_i``
+elsewhere the plain gradient). Each carried value is then limited to the range of the values of
+i and its neighbours (no new extremum: where the gradient is ill-conditioned, at the tool tip
+or an opening surface, the unlimited step put GPa stresses and −0.4 J/m of energy on single
+particles of the baseline at 12 across and the run blew up); a linear field on a full support
+is inside that range and still carried exactly. Failed particles (pressure only, on the
+separation locus) are not shifted. Masses do not change; the momentum changes by ``Σ m'_i ∇v_i δr_i``
 (zero for a uniform velocity); the kinetic and elastic energy the step changes go to
 ``shift_w`` (the energy term ``other``), so the balance stays closed and the term is reported.
 
@@ -86,14 +93,48 @@ def surface_pass(x, h, mass, rho, nbr, nn, S, nrm, uni):
         uni[i] = same
 
 
+@njit(cache=True)
+def _clip(a, lo, hi):
+    return min(max(a, lo), hi)
+
+
+@njit(cache=True)
+def _range(i, j, sig, v, rho, eqps, T, lo, hi, first):
+    """Widen row i of the neighbour range ``lo``/``hi`` (n, 9) by particle j's fields (σ 0–3,
+    v 4–5, ρ 6, ε̄p 7, T 8; ``first``: start it from them)."""
+    for a in range(9):
+        if a < 4:
+            val = sig[j, a]
+        elif a < 6:
+            val = v[j, a - 4]
+        elif a == 6:
+            val = rho[j]
+        elif a == 7:
+            val = 0.0
+            if eqps is not None:
+                val = eqps[j]
+        else:
+            val = 0.0
+            if T is not None:
+                val = T[j]
+        if first:
+            lo[i, a] = val
+            hi[i, a] = val
+        else:
+            lo[i, a] = min(lo[i, a], val)
+            hi[i, a] = max(hi[i, a], val)
+
+
 @njit(cache=True, parallel=True)
-def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, nbr, nn, mask, S, nrm, uni,
-               dcoef, cap, rep, q0, surface, mat_id, mats, x_out, v_out, rho_out, sig_out,
-               eq_out, T_out, dr, shift_w, gf):
+def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, nbr, nn, mask, S,
+               nrm, uni, dcoef, cap, rep, q0, surface, mat_id, mats, x_out, v_out, rho_out,
+               sig_out, eq_out, T_out, dr, shift_w, gf, flo, fhi):
     """Shift of every particle (``dcoef`` = A U Δt, ``cap`` × spacing at most, ``rep`` = R,
     ``q0`` = Δp/h) and its Taylor-carried state into the ``*_out`` arrays; the shift in ``dr``;
-    the kinetic and elastic energy it removes added to ``shift_w``; ``gf`` (n, 18) scratch for
-    the gradient sums. ``eqps``/``T`` (and their outputs) are None when their effect is off."""
+    the kinetic and elastic energy it removes added to ``shift_w``; ``gf`` (n, 18), ``flo``,
+    ``fhi`` (n, 9) scratch for the gradient sums and the neighbour range of each field.
+    ``eqps``/``T`` (and their outputs) are None when their effect is off, ``failed`` when
+    failure is off (failed particles are not shifted)."""
     n = x.shape[0]
     for i in prange(n):
         x_out[i, 0] = x[i, 0]
@@ -111,6 +152,9 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, nbr, nn, mask,
         dr[i, 1] = 0.0
         if mask[i] == 0 or uni[i] == 0 or nn[i] == 0:
             continue
+        if failed is not None:
+            if failed[i] != 0:
+                continue
         xi = x[i, 0]
         yi = x[i, 1]
         hi = h[i]
@@ -123,6 +167,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, nbr, nn, mask,
         # Σ V_j (φ_j − φ_i) ∇W for φ = σxx, σyy, σzz, σxy, vx, vy, ρ, ε̄p, T
         for a in range(18):
             gf[i, a] = 0.0
+        _range(i, i, sig, v, rho, eqps, T, flo, fhi, True)
         near = S[i] < surface
         nx = nrm[i, 0]
         ny = nrm[i, 1]
@@ -151,6 +196,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, nbr, nn, mask,
                 rnear = r
                 nx = nrm[j, 0]
                 ny = nrm[j, 1]
+            _range(i, j, sig, v, rho, eqps, T, flo, fhi, False)
             for a in range(4):
                 d = Vj * (sig[j, a] - sig[i, a])
                 gf[i, 2 * a] += d * gx
@@ -201,16 +247,17 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, nbr, nn, mask,
         x_out[i, 0] = xi + sx
         x_out[i, 1] = yi + sy
         for a in range(4):
-            sig_out[i, a] = sig[i, a] + tx * gf[i, 2 * a] + ty * gf[i, 2 * a + 1]
-        nvx = v[i, 0] + tx * gf[i, 8] + ty * gf[i, 9]
-        nvy = v[i, 1] + tx * gf[i, 10] + ty * gf[i, 11]
+            sig_out[i, a] = _clip(sig[i, a] + tx * gf[i, 2 * a] + ty * gf[i, 2 * a + 1],
+                                  flo[i, a], fhi[i, a])
+        nvx = _clip(v[i, 0] + tx * gf[i, 8] + ty * gf[i, 9], flo[i, 4], fhi[i, 4])
+        nvy = _clip(v[i, 1] + tx * gf[i, 10] + ty * gf[i, 11], flo[i, 5], fhi[i, 5])
         v_out[i, 0] = nvx
         v_out[i, 1] = nvy
-        rho_out[i] = rho[i] + tx * gf[i, 12] + ty * gf[i, 13]
+        rho_out[i] = _clip(rho[i] + tx * gf[i, 12] + ty * gf[i, 13], flo[i, 6], fhi[i, 6])
         if eqps is not None:
-            eq_out[i] = max(eqps[i] + tx * gf[i, 14] + ty * gf[i, 15], 0.0)
+            eq_out[i] = _clip(eqps[i] + tx * gf[i, 14] + ty * gf[i, 15], flo[i, 7], fhi[i, 7])
         if T is not None:
-            T_out[i] = max(T[i] + tx * gf[i, 16] + ty * gf[i, 17], 0.0)
+            T_out[i] = _clip(T[i] + tx * gf[i, 16] + ty * gf[i, 17], flo[i, 8], fhi[i, 8])
         lam = mats[mat_id[i], M_LAM]
         G = mats[mat_id[i], M_G]
         e0 = mass[i] / rho[i] * elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2],
