@@ -19,7 +19,10 @@ applied once through the row's hook with Δt the engine's stable step, unless st
    uniform stress, ρ = ρ0): masses, the total momentum and every field are unchanged (∇φ = 0)
    while particles move; the kinetic + elastic + ``other`` energy with the linear fields of
    problem 2 is unchanged to 10⁻¹² (the change is booked in ``shift_w``).
-4. **Relaxation.** A 24 × 24 lattice perturbed by ±0.25 Δ translating rigidly at 50 m/s (no
+4. **No new extremum.** The disordered block with a stress jump (σxx = −1 GPa for x < 8 Δ, 0
+   beyond) and a failed particle in the bulk: every carried σxx stays within [−1 GPa, 0] and
+   within the range of its own neighbourhood, and the failed particle is not moved.
+5. **Relaxation.** A 24 × 24 lattice perturbed by ±0.25 Δ translating rigidly at 50 m/s (no
    stress, mass scaling f = 100 so that a step shifts by a useful fraction of the disorder),
    run 80 steps of the engine: the scatter of the nearest-neighbour distances in the bulk
    (standard deviation over Δ) falls to below half its initial value, and falls at every
@@ -146,6 +149,26 @@ def test_energy_change_is_booked_in_other():
     e1 = sim.energies()
     assert abs(e1["kinetic"] + e1["elastic"] - e0["kinetic"] - e0["elastic"]) > 0.0
     assert total(e1) == pytest.approx(total(e0), rel=1e-12)
+
+
+def test_a_jump_gets_no_new_extremum_and_failed_particles_stay():
+    x = _disordered(16, 16, 0.2)
+    sig = np.zeros((len(x), 4))
+    sig[x[:, 0] < 8 * DX, 0] = -1e9
+    sim = _sim(x, np.array([3.0, -2.0]), sig=sig)
+    sim.v[:, 0] += 2e4 * sim.x[:, 1]  # a shear, so that the shift is not tiny
+    k = int(np.argmin(((sim.x - 8 * DX) ** 2).sum(1)))
+    sim.failed[k] = 1
+    s0 = sim.sig[:, 0].copy()
+    nl = sim.nl
+    lo = np.array([min(s0[i], s0[nl.nbr[i, :nl.nn[i]]].min()) for i in range(sim.n)])
+    hi = np.array([max(s0[i], s0[nl.nbr[i, :nl.nn[i]]].max()) for i in range(sim.n)])
+    _shift(sim, sim.dt)
+    moved = np.sqrt((sim.shift_dr**2).sum(1)) > 0.0
+    jump = (lo < hi) & moved
+    assert jump.sum() > 10
+    assert np.all(sim.sig[:, 0] >= lo) and np.all(sim.sig[:, 0] <= hi)
+    assert np.all(sim.shift_dr[k] == 0.0)
 
 
 def _nn_scatter(x, inner):
