@@ -117,12 +117,15 @@ def _setup_friction(sim, p):
 def _setup_shifting(sim, p):
     """Constants of the shift; ``sim.shift_mask``: the particles it may move — those of the
     body in contact with the tool (every body without a tool: an elastic tool is not shifted)
-    with no prescribed velocity component."""
+    with no prescribed velocity component, off the separation locus (``sim.tear_active``: the
+    particles that carry a prescribed parting line stay material points)."""
     sim.ps_coef, sim.ps_cap = float(p["coefficient"]), float(p["max_shift"])
     sim.ps_rep, sim.ps_surface = float(p["repulsion"]), float(p["surface"])
     free = sim.fix.sum(1) == 0
     if sim.work >= 0:
         free &= sim.body == sim.work
+    if sim.tear_active is not None:  # the separation locus stays material
+        free &= sim.tear_active == 0
     sim.shift_mask = free.astype(np.uint8)
 
 

@@ -26,7 +26,10 @@ the bulk, 0.76 on the face of a square lattice at h = 1.3 Δx, 0.99 one row in) 
 ``(I − n n) δr`` (Sun et al. 2017), ``n`` the direction of ∇S at itself or, in the second case,
 at its nearest surface neighbour. A particle with a neighbour of another smoothing length (the
 boundary between resolution bands, where ∇C̃ ≠ 0 on the ordered lattice) or a prescribed
-velocity component is not shifted.
+velocity component is not shifted, nor is one on a prescribed separation locus (the row's
+``shift_mask``: separation ``cut_line`` parts the particles of a band, which must then stay
+material points; shifting them too let the failed band pile up on the rake face and run ahead
+of the tip at 12 across, Fc falling from ~105 to ~40 N/mm over the cut).
 
 The state is carried by a first-order Taylor step, for σ (4 components), ε̄p, T, ρ and v::
 

@@ -21,7 +21,9 @@ applied once through the row's hook with Δt the engine's stable step, unless st
    problem 2 is unchanged to 10⁻¹² (the change is booked in ``shift_w``).
 4. **No new extremum.** The disordered block with a stress jump (σxx = −1 GPa for x < 8 Δ, 0
    beyond) and a failed particle in the bulk: every carried σxx stays within [−1 GPa, 0] and
-   within the range of its own neighbourhood, and the failed particle is not moved.
+   within the range of its own neighbourhood; the failed particle and the particles of a
+   prescribed separation locus (a band |y − 8 Δ| < Δ, ``tear_active``) are not moved (the
+   failed particle: the one nearest (8 Δ, 4 Δ)).
 5. **Relaxation.** A 24 × 24 lattice perturbed by ±0.25 Δ translating rigidly at 50 m/s (no
    stress, mass scaling f = 100 so that a step shifts by a useful fraction of the disorder),
    run 80 steps of the engine: the scatter of the nearest-neighbour distances in the bulk
@@ -41,10 +43,10 @@ H = 1.3 * DX
 EFF = {"plasticity": {}, "failure": {}, "particle_shifting": {}}
 
 
-def _sim(x, v, sig=None, fix=None, effects=EFF):
+def _sim(x, v, sig=None, fix=None, effects=EFF, tear_active=None):
     mat = perfectly_plastic(Tcrit=0.5)
     body = Body("b", x, DX, mat, velocity=v, sigma=sig, fix=fix)
-    return Simulation([body], effects, threads=1)
+    return Simulation([body], effects, threads=1, tear_active=tear_active)
 
 
 def _disordered(nx, ny, amp, seed=3):
@@ -155,9 +157,10 @@ def test_a_jump_gets_no_new_extremum_and_failed_particles_stay():
     x = _disordered(16, 16, 0.2)
     sig = np.zeros((len(x), 4))
     sig[x[:, 0] < 8 * DX, 0] = -1e9
-    sim = _sim(x, np.array([3.0, -2.0]), sig=sig)
+    band = np.abs(x[:, 1] - 8 * DX) < DX
+    sim = _sim(x, np.array([3.0, -2.0]), sig=sig, tear_active=band)
     sim.v[:, 0] += 2e4 * sim.x[:, 1]  # a shear, so that the shift is not tiny
-    k = int(np.argmin(((sim.x - 8 * DX) ** 2).sum(1)))
+    k = int(np.argmin(((sim.x - np.array([8 * DX, 4 * DX])) ** 2).sum(1)))
     sim.failed[k] = 1
     s0 = sim.sig[:, 0].copy()
     nl = sim.nl
@@ -169,6 +172,7 @@ def test_a_jump_gets_no_new_extremum_and_failed_particles_stay():
     assert jump.sum() > 10
     assert np.all(sim.sig[:, 0] >= lo) and np.all(sim.sig[:, 0] <= hi)
     assert np.all(sim.shift_dr[k] == 0.0)
+    assert band.sum() > 10 and np.all(sim.shift_dr[band] == 0.0)
 
 
 def _nn_scatter(x, inner):
