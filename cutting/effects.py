@@ -112,8 +112,9 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                             "Lind et al. 2012; Sun et al. 2017): each particle moves down the "
                             "concentration gradient, tangentially at free surfaces, and its "
                             "state is carried by a first-order Taylor step",
-       sph={"coefficient": Param(4.0, "A in δr = −A h U Δt ∇C̃ (A = 4: Sun et al. 2017's "
-                                      "CFL·Ma·(2h)²; U the RMS particle speed)", ge=0.0),
+       sph={"coefficient": Param(1.0, "A in δr = −A h U Δt ∇C̃, U the RMS particle speed "
+                                      "(A = 4 is Sun et al. 2017's CFL·Ma·(2h)²; 1 chosen on "
+                                      "the baseline, sph/shifting.py says why)", ge=0.0),
             "max_shift": Param(0.1, "largest shift per step, in particle spacings", gt=0.0,
                                le=0.5),
             "repulsion": Param(0.2, "R of the short-range term R (W/W(Δp))⁴ in ∇C̃ (Lind et "

@@ -11,7 +11,8 @@ the state to the new position (an ALE step of one particle)::
 
 ``R`` (``repulsion``) adds a short-range push against pairing (``Δp = h_ij / (h/Δx)`` the
 initial spacing). ``A h U Δt`` is the δ⁺-SPH coefficient ``CFL·Ma·(2h)²`` written with the
-step taken: ``CFL·Ma = U Δt (c + U) / (h c) ≈ U Δt / h``, so ``A = 4`` is Sun et al.'s value;
+step taken: ``CFL·Ma = U Δt (c + U) / (h c) ≈ U Δt / h``, so ``A = 4`` is Sun et al.'s value
+(the default is ``A = 1``, see below);
 ``U`` is the root-mean-square speed of the particles that may be shifted, at the step (δ⁺-SPH
 uses a reference maximum speed; the RMS is that of the bulk, not of one fast particle at the
 tool tip; in the cutting frame the tool is fixed, so it is about the cutting speed; like
@@ -45,6 +46,13 @@ is inside that range and still carried exactly. Failed particles (pressure only,
 separation locus) are not shifted. Masses do not change; the momentum changes by ``Σ m'_i ∇v_i δr_i``
 (zero for a uniform velocity); the kinetic and elastic energy the step changes go to
 ``shift_w`` (the energy term ``other``), so the balance stays closed and the term is reported.
+
+Measured on the baseline (quick mass scaling f = 25, steady Fc ± batch-means standard error):
+with A = 4 the chip at 12 cells across t0 lifted off the rake face late in the cut and Fc fell
+from ~100 to ~65 N/mm (steady 69.1 ± 2.3); with A = 1 the chip stays on the rake face and
+Fc = 105.6 ± 1.3 / 102.8 ± 1.2 N/mm at 9 / 12 across; without shifting 82.1 ± 2.8 at 12
+across, whose chip is disordered (5 % of its particles have a neighbour closer than 0.31 Δ,
+0.83 Δ with A = 1).
 
 Two passes (:func:`surface_pass`, then :func:`shift_pass`), each reading the state at the start
 of the step, so the result does not depend on the order of the particles.
