@@ -12,7 +12,7 @@ the state to the new position (an ALE step of one particle)::
 ``R`` (``repulsion``) adds a short-range push against pairing (``Δp = h_ij / (h/Δx)`` the
 initial spacing). ``A h U Δt`` is the δ⁺-SPH coefficient ``CFL·Ma·(2h)²`` written with the
 step taken: ``CFL·Ma = U Δt (c + U) / (h c) ≈ U Δt / h``, so ``A = 4`` is Sun et al.'s value
-(the default is ``A = 1``, see below);
+(the default is ``A = 1``, see the measurements below);
 ``U`` is the root-mean-square speed of the particles that may be shifted, at the step (δ⁺-SPH
 uses a reference maximum speed; the RMS is that of the bulk, not of one fast particle at the
 tool tip; in the cutting frame the tool is fixed, so it is about the cutting speed; like
@@ -47,12 +47,16 @@ separation locus) are not shifted. Masses do not change; the momentum changes by
 (zero for a uniform velocity); the kinetic and elastic energy the step changes go to
 ``shift_w`` (the energy term ``other``), so the balance stays closed and the term is reported.
 
-Measured on the baseline (quick mass scaling f = 25, steady Fc ± batch-means standard error):
-with A = 4 the chip at 12 cells across t0 lifted off the rake face late in the cut and Fc fell
-from ~100 to ~65 N/mm (steady 69.1 ± 2.3); with A = 1 the chip stays on the rake face and
-Fc = 105.6 ± 1.3 / 102.8 ± 1.2 N/mm at 9 / 12 across; without shifting 82.1 ± 2.8 at 12
-across, whose chip is disordered (5 % of its particles have a neighbour closer than 0.31 Δ,
-0.83 Δ with A = 1).
+Measured on the baseline (quick mass scaling f = 25, steady Fc ± batch-means standard error,
+N/mm): without shifting 95.4 ± 2.5 / 82.1 ± 2.8 at 6 / 12 cells across t0, the chip disordered
+(at 12 across 5 % of the chip particles have a neighbour closer than 0.31 Δ: pairs). Shifting
+removes the pairing (that 5th percentile 0.76–0.86 Δ, nearest-neighbour scatter 0.07–0.10 Δ
+against 0.19–0.20 Δ) and the chip stays one piece, but Fc at 12 across depends on A and not
+monotonically: 70.1 ± 1.3 (A = 0.5), 102.8 ± 1.2 (A = 1), 89.5 ± 1.6 (A = 2), 69.1 ± 2.3
+(A = 4); in every case the contact reading is ~100 N/mm at mid-cut and the low values come
+from late steady windows after the thick chip stands up off the rake face. With A = 1 (the
+default: the best of those four, not a converged choice) 101.1 ± 1.7 / 105.6 ± 1.3 /
+102.8 ± 1.2 at 6 / 9 / 12 across.
 
 Two passes (:func:`surface_pass`, then :func:`shift_pass`), each reading the state at the start
 of the step, so the result does not depend on the order of the particles.

@@ -4,7 +4,8 @@ Every problem is a block of an elastic-plastic aluminium (ρ0 = 2700 kg/m³, E =
 ν = 0.33, σy = 300 MPa, T_crit = 0.5) on a square lattice of spacing Δ = 0.1 mm, h = 1.3 Δ,
 with A = 4 (Sun et al.'s value, four times the default: A only scales the shift, and a larger
 one makes every check sharper) and the other parameters at their defaults (cap 0.1 Δ, R = 0.2,
-surface 0.95); the shift is applied once through the row's hook with Δt the engine's stable step, unless stated.
+surface 0.95); the shift is applied once through the row's hook with Δt the engine's stable
+step, unless stated.
 
 1. **Fixed point.** A uniform lattice (20 × 20) moving at a uniform velocity (3, −2) m/s with a
    uniform stress: by symmetry ∇C̃ = 0 in the bulk and is normal to the face on the faces
