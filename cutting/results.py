@@ -33,15 +33,13 @@ import csv
 import json
 import math
 import os
-import platform
-import resource
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
+
+from .provenance import environment, git_commit, peak_rss_mb, versions  # noqa: F401
 
 #: history.csv columns: (name, unit, meaning). Engines write these first, in this order;
 #: energy terms they do not have are written as 0.
@@ -128,50 +126,6 @@ def load_readings(elastic_tool: bool) -> dict[str, str]:
              "reading by the tool body's rate of change of momentum)" if elastic_tool else
              "the contact reading: a rigid tool has no body between contact and clamp")
     return {"clamp": clamp, "contact": LOAD_READINGS["contact"]}
-
-
-def peak_rss_mb() -> float:
-    """Peak resident set size of this process [MiB]: ``VmHWM`` of /proc/self/status, the
-    high-water mark of this program's own memory. Not ``ru_maxrss`` where that can be had:
-    Linux carries ``ru_maxrss`` across ``exec``, so a run started by a larger process (a study
-    runner, pytest) would report its parent's size (fallback elsewhere, in KiB)."""
-    try:
-        with open("/proc/self/status", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 1024.0
-    except (OSError, ValueError, IndexError):
-        pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def git_commit() -> str:
-    """HEAD of the checkout holding this package, with '+dirty' if it has changes."""
-    here = Path(__file__).resolve().parent
-    try:
-        head = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True,
-                              text=True, timeout=10)
-        if head.returncode != 0:
-            return "unknown"
-        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--",
-                                "cutting", "sph", "fem", "studies"], capture_output=True,
-                               text=True, timeout=10, cwd=here.parent)
-        return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def versions(extra: tuple[str, ...] = ()) -> dict[str, str]:
-    """Versions of the packages a result depends on."""
-    from importlib import metadata
-
-    out = {"python": platform.python_version()}
-    for name in ("cutbench", "numpy", "numba", *extra):
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
 
 
 def balance_error(external_work: float, energies: dict[str, float]) -> float:
@@ -401,9 +355,3 @@ def read_summary(path) -> dict | None:
         return None
     with open(p) as f:
         return json.load(f)
-
-
-def environment() -> dict:
-    """Where a result was computed (for provenance in reports)."""
-    return {"machine": platform.machine(), "system": platform.system(),
-            "cpus": os.cpu_count(), "python": sys.version.split()[0]}

@@ -32,7 +32,7 @@ def level_scene(ref: str, level: str, resolution: int, extra=()):
                          f"resolution.cells_across_t0={int(resolution)}"])
 #: short names of the numerical dissipation terms of a summary's ``work_shares``
 DISSIPATION_NAMES = {"artificial_viscosity": "AV", "conservative_smoothing": "CS",
-                     "bulk_viscosity": "bulk visc."}
+                     "bulk_viscosity": "bulk visc.", "particle_shifting": "shift"}
 
 
 def percent(share):

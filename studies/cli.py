@@ -18,7 +18,8 @@
                                          run a study's missing cases (effect_cost: and its
                                          timing benchmark) and write reports/NAME/
     cutbench report --level quick|full   every study, then reports/README.md (the index); a study
-                                         marked in_report = False (force_model) only via `study`
+                                         marked in_report = False (force_model, replicas) only
+                                         via `study`
     cutbench demo                        validate and summarise every built-in scene
     cutbench lobes FORCE_MODEL.json --rake A --fn HZ --zeta Z --k N/M [--dof feed|DEG] [--out STEM]
                                          stability lobes (regenerative chatter, orthogonal turning,
