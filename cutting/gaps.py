@@ -12,7 +12,7 @@ arise. The run driver then calls :func:`explain`, which (1) turns each non-finit
 ``None`` with the reason that it was not finite (unless one was given), and (2) gives any null
 still without a reason :data:`NO_REASON`, so that no null is ever silent; a test runs real
 short runs of both engines and asserts that :func:`unexplained` is empty and :data:`NO_REASON`
-appears nowhere (``tests/unit/test_gaps.py``).
+appears nowhere (``tests/invariants/test_no_silent_gaps.py``).
 """
 
 from __future__ import annotations
