@@ -2,7 +2,6 @@
 that cannot fit (exit 2, one line, nothing written), --force."""
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -19,12 +18,12 @@ SHORT = ["--resolution", "4", "--set", "process.travel=0.002 in", "--set", "outp
          "--set", "outputs.history_samples=10"]
 
 
-def console(*args, cwd):
+def console(*args, cwd, env=None):
     """The installed console script `cutbench` (``python -m studies.cli`` where the venv has
     none)."""
     exe = Path(sys.executable).with_name("cutbench")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "studies.cli"]
-    return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd)
+    return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd, env=env)
 
 
 @pytest.mark.parametrize("method", ["sph", "fem"])
@@ -59,13 +58,22 @@ def test_force_runs_what_the_check_refuses(tmp_path, monkeypatch, capsys):
     assert json.loads((out / "summary.json").read_text())["status"] == "complete"
 
 
-def test_memory_estimate_within_25_percent_of_a_real_run(tmp_path):
-    """A small real run through the console script (its own process): the summary's peak RSS
-    against the estimate's memory for that scene, within ±25 %."""
-    r = console("run", "baseline", "--method", "sph", *SHORT, "--out", "run", "--quiet",
-                cwd=tmp_path)
-    assert r.returncode == 0, r.stderr
-    peak = json.loads((tmp_path / "run" / "summary.json").read_text())["peak_rss_mb"]
+def test_memory_estimate_brackets_real_runs(tmp_path):
+    """Small real runs through the console script (each its own process): the estimate's
+    memory for the scene lies between the peak RSS of a run that reads numba's cache and that
+    of a run that compiles every kernel (an empty ``NUMBA_CACHE_DIR``: LLVM's memory on top).
+    The floor of :data:`cutting.estimate.MEMORY` was measured between the two (seen here: 166
+    warm, 209 estimate, 282 cold MiB), so neither bound may be crossed."""
+    import os
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    peaks = []
+    for k in range(2):  # first compiles into the empty cache, second reads it
+        r = console("run", "baseline", "--method", "sph", *SHORT, "--out", f"run{k}", "--quiet",
+                    cwd=tmp_path, env=env)
+        assert r.returncode == 0, r.stderr
+        peaks.append(json.loads((tmp_path / f"run{k}" / "summary.json").read_text())
+                     ["peak_rss_mb"])
+    cold, warm = peaks
     s = sc.load("baseline", ["resolution.cells_across_t0=4", "process.travel=0.002 in"])
-    assert estimate(s, "sph").memory / 1024 ** 2 == pytest.approx(peak, rel=0.25)
-    shutil.rmtree(tmp_path / "run")
+    assert warm <= estimate(s, "sph").memory / 1024 ** 2 <= cold
