@@ -162,7 +162,7 @@ def cmd_plot(args) -> int:
     from pathlib import Path
 
     from studies import plots
-    from studies.frames import draw
+    from studies.frames import FIELD_LABELS, draw
 
     run = Path(args.run)
     if not (run / "scene.toml").exists():
@@ -177,9 +177,7 @@ def cmd_plot(args) -> int:
                    title=f"{s.name}, t = {fr.time * 1e6:.1f} µs")
     except KeyError:
         raise SceneError(f"no field {args.field!r} in the frames", file=str(run)) from None
-    labels = {"eqps": "equivalent plastic strain ε̄p", "T": "tearing parameter T",
-              "failed": "failed (1) / intact (0)", "alive": "alive (1) / deleted (0)"}
-    fig.colorbar(art, ax=axes[0, 0], label=labels.get(args.field, args.field), shrink=0.8)
+    fig.colorbar(art, ax=axes[0, 0], label=FIELD_LABELS.get(args.field, args.field), shrink=0.8)
     travel = h["time"] * s.process.cutting_speed / s.t0
     for q in ("Fc", "Ft"):
         plots.history(axes[0, 1], travel, h[q] / 1e3, q)
