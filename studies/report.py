@@ -1,7 +1,11 @@
 """``cutbench report``: every study at one level, then ``reports/README.md``, the index that
 puts the report's figure captions beside the reproduced figures. A study with
 ``in_report = False`` (:class:`studies.base.Study`) is not built here, only linked: it is built
-by ``cutbench study NAME``."""
+by ``cutbench study NAME``.
+
+The cases of all studies run first, in one pool of ``jobs`` workers, longest estimated first
+(:func:`studies.runner.run_cases`); each study then reads its cases from the cache, runs its
+other measurements and writes its folder."""
 
 from __future__ import annotations
 
@@ -11,6 +15,7 @@ from pathlib import Path
 
 from studies.base import report_study, run_study
 from studies.registry import studies
+from studies.runner import run_cases
 
 
 def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports",
@@ -20,6 +25,17 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
     t0 = time.perf_counter()
     skipped = {n: st for n, st in reg.items() if not st.in_report}
     reg = {n: st for n, st in reg.items() if st.in_report}
+    if not report_only:
+        # every study's cases in one pool, longest first, so the workers stay busy across the
+        # studies (a study's own cases are then read from the cache); its other measurements
+        # (Study.measure, e.g. a benchmark) run afterwards, with no case beside them
+        pool: dict = {}
+        for st in reg.values():
+            for c in st.cases(level):
+                pool.setdefault(c.folder(Path(root)), c)
+        print(f"[report] {len(pool)} cases of {len(reg)} studies", file=sys.stderr, flush=True)
+        run_cases(list(pool.values()), root, jobs=jobs, executor=executor,
+                  name=f"report/{level}")
     for k, (name, st) in enumerate(reg.items()):
         print(f"[report {k + 1}/{len(reg)}] {name}: {st.title}", file=sys.stderr, flush=True)
         heads[name] = (report_study(st, level, root=root, reports=reports) if report_only

@@ -188,8 +188,9 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
 
 def _refuse_unfitting(todo: list[Case], out: dict, jobs: int, prog: StudyProgress) -> list[Case]:
     """The cases of ``todo`` whose memory estimate fits one ``jobs``-th of the available
-    memory (:func:`cutting.estimate.check`, the check of ``cutbench run``); each other case gets
-    the summary ``{"status": "refused", "error": <the reason>}`` in ``out`` and is not run."""
+    memory (:func:`cutting.estimate.check`, the check of ``cutbench run``), longest estimated
+    wall time first; each other case gets the summary ``{"status": "refused", "error": <the
+    reason>}`` in ``out`` and is not run."""
     from cutting import estimate as fit
     from cutting.errors import SceneError
     from studies.run import estimate
@@ -198,15 +199,19 @@ def _refuse_unfitting(todo: list[Case], out: dict, jobs: int, prog: StudyProgres
     share = f" to each of {jobs} parallel cases" if jobs > 1 else ""
     keep = []
     for c in todo:
+        e = estimate(c.scene, c.method)
         try:
-            fit.check(c.scene, c.method, estimate(c.scene, c.method), available=avail,
+            fit.check(c.scene, c.method, e, available=avail,
                       share=share, override="`cutbench run --force` runs it outside the study")
-            keep.append(c)
+            keep.append((e.wall_s, c))
         except SceneError as exc:
             out[c] = {"status": "refused", "error": str(exc)}
             prog.done += 1
             prog.show(f"{c.scene.name} ({c.method}): refused — {exc}")
-    return keep
+    # longest estimated case first (LPT scheduling: with `jobs` workers the last case to start
+    # is a short one, so the workers finish close together); stable for equal estimates
+    keep.sort(key=lambda wc: -wc[0])
+    return [c for _, c in keep]
 
 
 def run_one(scene, method, out, *, resume=False, progress=False) -> dict:

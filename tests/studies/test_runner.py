@@ -77,3 +77,29 @@ def test_sigkill_then_restart_recomputes_nothing_finished(tmp_path):
     assert len(c2) == 2 and c2[1].startswith("start resume=True from=") and int(
         c2[1].split("from=")[1]) >= 5
     assert calls(f3) == ["start resume=False from=0"]
+
+
+def test_cases_start_longest_estimate_first(tmp_path):
+    """LPT scheduling: run_cases submits the cases that are not done in decreasing order of
+    their estimated wall time (:func:`studies.run.estimate`). The baseline at 3, 5 and 4 cells
+    across t0 (given in that order) must be submitted 5, 4, 3: the estimate grows with the
+    resolution (particles ∝ N², steps ∝ N). The executor records what is submitted and runs
+    nothing."""
+    import concurrent.futures as cf
+
+    from studies.run import estimate
+
+    submitted = []
+
+    class Recorder(cf.Executor):
+        def submit(self, fn, scene_toml, method, folder, *args):
+            submitted.append(Path(folder))
+            f = cf.Future()
+            f.set_result({"status": "complete"})
+            return f
+
+    cs = [Case(sc.load("baseline", [f"resolution.cells_across_t0={n}"]), "sph") for n in (3, 5, 4)]
+    walls = {c.folder(tmp_path): estimate(c.scene, c.method).wall_s for c in cs}
+    run_cases(cs, tmp_path, jobs=2, executor=Recorder)
+    assert submitted == sorted(walls, key=lambda f: -walls[f])
+    assert [f.name.split("-")[1] for f in submitted] == ["r5", "r4", "r3"]
