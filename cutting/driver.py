@@ -32,6 +32,12 @@ everything that is not physics:
 - **checks** — the engine's :meth:`Engine.check` at every history row, non-finite loads at every
   sample; a ``FloatingPointError`` ends the run with status ``failed`` and its message in
   ``error``; a status string from :meth:`Engine.step` (``distorted``) ends it with that status.
+- **stop at steady** — with ``scene.outputs.stop_at_steady`` the run ends (status
+  ``complete``, a closing frame) at the first history row at which the rule of
+  :mod:`cutting.stop` holds (chip formed, forces steady over the window, standard errors below
+  tolerance); every summary says ``stopped_at_steady``, ``travel_done``, ``travel_saved`` (m)
+  and ``travel_saved_fraction`` (of the scene's travel). A resumed run books the rows of the
+  history cut back to its checkpoint, so it stops at the row the uninterrupted run would.
 - **steady state** — :func:`cutting.steady.steady_forces` on the history (one threshold:
   :data:`cutting.steady.MIN_ROWS` rows; none for a ``failed`` run); without one,
   ``steady_reason`` and the marked ``last_window`` means
@@ -65,6 +71,7 @@ from .gaps import explain
 from .progress import Progress
 from .results import LOAD_NAMES, RunFolder, peak_rss_mb, read_history, versions
 from .steady import no_steady_reason, steady_forces
+from .stop import StopAtSteady
 
 CHECKPOINT = "checkpoint.npz"
 #: load samples aimed at per history row (sets the sampling interval k, see the module doc)
@@ -290,10 +297,15 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
                                   resume_time=engine.t if saved is not None else None)
     bar = Progress(duration, label=f"{scene.name} {engine.method}", enabled=progress,
                    t_start=engine.t, steps_start=engine.steps)
-    status, error, note = "complete", None, ""
+    status, error, note, stopped = "complete", None, "", False
+    stop = StopAtSteady(scene)
+    if saved is not None:
+        stop.prime(read_history(out / "history.csv"))
     try:
         if saved is None:
-            note = _note(_row(folder, engine, load_vector(engine.loads())))
+            first = load_vector(engine.loads())
+            note = _note(_row(folder, engine, first))
+            stop.add(engine.t, first[0], first[1])
             engine.write_frame(folder)
             st.frame = 1
         while engine.t < duration * _END:
@@ -306,8 +318,12 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
                 st.sample(engine.t, engine.loads())
             if row_due:
                 engine.check()
-                note = _note(_row(folder, engine, st.take_mean()))
+                mean = st.take_mean()
+                note = _note(_row(folder, engine, mean))
                 st.row += 1
+                if stop.add(engine.t, mean[0], mean[1]):
+                    stopped = True
+                    break
             if engine.t >= duration * st.frame / n_frames * _DUE:
                 engine.write_frame(folder)
                 st.frame += 1
@@ -321,8 +337,8 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
         status, error = "failed", str(exc)
     finally:
         folder.close()
-    bar.close(status)
-    if status == "distorted":
+    bar.close("stopped at steady" if stopped else status)
+    if status == "distorted" or stopped:
         engine.write_frame(folder)
     wall = wall_before + time.perf_counter() - wall0
     hist = read_history(out / "history.csv")
@@ -339,6 +355,7 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
         "versions": {**versions(), **fields.pop("versions", {})},
     }
     summary.update(fields)
+    summary.update(stop.summary(stopped, engine.t))
     if summary["steady"] is None:
         summary["steady_reason"], summary["last_window"] = no_steady_reason(hist)
         if status == "failed":  # forces up to a blow-up are not a steady state

@@ -91,6 +91,12 @@ SUMMARY_FIELDS: dict[str, tuple[str, str]] = {
                           "(name_spread: std over the steady window) and batch-means "
                           "standard error of the window mean (name_se), from the drift test "
                           "of cutting.steady; null when no steady window was found"),
+    "stopped_at_steady": ("", "whether the run ended at steady before its travel "
+                              "(outputs.stop_at_steady, the rule of cutting.stop)"),
+    "travel_done": ("m", "tool travel of the run (cutting speed × time reached)"),
+    "travel_saved": ("m", "the scene's travel not run because the run stopped at steady "
+                          "(0 otherwise); travel_saved_fraction: the same over the travel"),
+    "stop_rule": ("", "the stop-at-steady options in force and the rule's last verdict"),
     "load_readings": ("", "what the two readings of the tool loads are for this run "
                           "(clamp: the headline Fc, Ft, M; contact: the _contact columns)"),
     "energy": ("J/m", "final value of each energy term and 'balance_error' (fraction of "

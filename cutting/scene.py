@@ -136,11 +136,19 @@ class Resolution:
 
 @dataclass(frozen=True, kw_only=True)
 class Outputs:
-    """What a run writes besides summary.json."""
+    """What a run writes besides summary.json, and whether it may stop at steady
+    (:mod:`cutting.stop`: the rule, its defaults and their reasons)."""
 
     frames: int = spec.integer("VTK frames over the run (.vtu + .pvd)", 20, ge=1, le=100000)
     history_samples: int = spec.integer("rows of history.csv over the run", 400, ge=10,
                                         le=10_000_000)
+    stop_at_steady: bool = spec.flag("end the run once the chip has formed and its forces are "
+                                     "steady (cutting.stop); off: the whole travel", False)
+    steady_travel_t0: float = spec.number("least travel the steady window spans, in t0 "
+                                          "(with stop_at_steady)", 2.0, gt=0.0)
+    steady_tolerance: float = spec.number("largest batch-means standard error of the steady "
+                                          "forces, a fraction of the force (with "
+                                          "stop_at_steady)", 0.02, gt=0.0, lt=1.0)
 
     def __post_init__(self):
         spec.check(self)
