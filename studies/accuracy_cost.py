@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from studies import plots
-from studies.base import Study
+from studies.base import Study, stopped_note
 from studies.fig7 import SCENES, convergence_table, fit_verdict, ladder_cases, pair_label
 
 TARGETS = (0.10, 0.05, 0.02)
@@ -67,6 +67,11 @@ class AccuracyCost(Study):
         ref, how = reference(done)
         rep.text(f"Common reference for every method's error: {how}.")
         rep.text()
+        stopped_note(rep, done)
+        if any(s.get("stopped_at_steady") for s in done.values()):
+            rep.text("The wall time of a run that stopped at steady is the time to its steady "
+                     "Fc (what a user of the rule pays), not that of the scene's whole travel.")
+            rep.text()
         for m in self.methods:
             if ref is None:
                 rows += [[m, c.scene.resolution.cells_across_t0,

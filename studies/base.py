@@ -24,12 +24,32 @@ from studies.runner import Case, code_version, run_cases
 LEVEL_OVERRIDES = {"quick": ("effects.mass_scaling={factor = 25}",), "full": ()}
 
 
-def level_scene(ref: str, level: str, resolution: int, extra=()):
-    """Scene ``ref`` at ``resolution`` with the level's overrides and ``extra`` ones."""
+#: The override by which a study's cases stop at steady (:mod:`cutting.stop`: once the chip
+#: has formed and Fc, Ft are steady with a standard error below 2 %), on for every level.
+#: A study whose report needs the scene's whole travel passes ``stop_at_steady=False``.
+STOP_AT_STEADY = "outputs.stop_at_steady=true"
+
+
+def level_scene(ref: str, level: str, resolution: int, extra=(), *, stop_at_steady=True):
+    """Scene ``ref`` at ``resolution`` with the level's overrides, :data:`STOP_AT_STEADY`
+    (unless ``stop_at_steady`` is False) and ``extra`` ones."""
     from cutting import scene as sc
 
-    return sc.load(ref, [*LEVEL_OVERRIDES[level], *extra,
+    stop = (STOP_AT_STEADY,) if stop_at_steady else ()
+    return sc.load(ref, [*LEVEL_OVERRIDES[level], *stop, *extra,
                          f"resolution.cells_across_t0={int(resolution)}"])
+
+
+def stopped_note(rep, done: dict) -> None:
+    """One line in the report naming the runs that stopped at steady, with their travel."""
+    runs = [f"{c.label or c.scene.name} at {s['travel_done'] / c.scene.t0:.2g} t0 of "
+            f"{c.scene.process.travel / c.scene.t0:.2g}" for c, s in done.items()
+            if s.get("stopped_at_steady")]
+    if runs:
+        rep.text("Stopped at steady (cutting.stop: the chip formed, Fc and Ft steady with a "
+                 "standard error under the tolerance; their steady values are over the "
+                 "travel run, their pictures at its end): " + "; ".join(runs) + ".")
+        rep.text()
 #: short names of the numerical dissipation terms of a summary's ``work_shares``
 DISSIPATION_NAMES = {"artificial_viscosity": "AV", "conservative_smoothing": "CS",
                      "bulk_viscosity": "bulk visc.", "particle_shifting": "shift"}

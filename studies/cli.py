@@ -141,6 +141,9 @@ def cmd_run(args) -> int:
         fc += (f" (last {100 * (last['t_end'] - last['t_start']) / max(summary['time'], 1e-300):.0f}"
                f" % of travel, not steady: Fc {last['Fc'] / 1e3:.4g} N/mm, drift "
                f"{last['Fc_drift_percent']:.1f} %)")
+    if summary.get("stopped_at_steady"):
+        fc += (f"; stopped at steady after {summary['travel_done'] / s.t0:.3g} t0 of travel "
+               f"({100 * summary['travel_saved_fraction']:.0f} % saved)")
     print(f"{summary['status']}: {s.name} ({args.method}) in {summary['wall_time_s']:.1f} s, "
           f"{summary['steps']} steps; {fc}; results in {out}")
     return 0 if summary["status"] in ("complete", "distorted") else 1
@@ -291,7 +294,10 @@ def build_parser() -> argparse.ArgumentParser:
     q = with_scene_opts(sub.add_parser("show", help="print the resolved scene in SI"))
     q.add_argument("scene", help="scene file (.toml) or built-in name")
     q.set_defaults(fn=cmd_show)
-    q = sub.add_parser("run", help="simulate a scene with one method")
+    q = sub.add_parser("run", help="simulate a scene with one method",
+                       description="Simulate a scene with one method: the whole travel, unless "
+                       "the scene sets outputs.stop_at_steady = true (the studies do; "
+                       "cutting/stop.py).")
     q.add_argument("scene", help="scene file (.toml) or built-in name")
     q.add_argument("--method", choices=fx.ENGINES, required=True)
     q.add_argument("--resolution", type=int, metavar="N",

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from studies import effect_timing as et
 from studies import plots
-from studies.base import Study, dissipation, level_scene
+from studies.base import Study, dissipation, level_scene, stopped_note
 from studies.fig7 import SCENES
 from studies.runner import Case
 
@@ -72,6 +72,7 @@ class EffectCost(Study):
 
     def write(self, rep, done, root, level):
         timing = et.read(root, self.scenes(level), level)
+        stopped_note(rep, done)
         rows, headline = [], {}
         fig, axes = plots.figure(2, 1, width=5.5, height=4.4)
         if timing is None:

@@ -40,9 +40,11 @@ class Fig2(Study):
 
     def cases(self, level):
         n = RESOLUTION[level]
-        lo = level_scene("fig2-death-low", level, n)
-        hi = level_scene("fig2-death-high", level, n)
-        sph = {m: level_scene("fig2-death-low", level, n, extra)
+        # the whole travel (no stop at steady): mass lost and the deleted share grow with the
+        # travel, and the movie and the chips compare the methods at one tool position
+        lo = level_scene("fig2-death-low", level, n, stop_at_steady=False)
+        hi = level_scene("fig2-death-high", level, n, stop_at_steady=False)
+        sph = {m: level_scene("fig2-death-low", level, n, extra, stop_at_steady=False)
                for m, extra in SPH_MODELS.items()}
         return [Case(lo, "fem", "FE erosion, critical ε̄p 0.5"),
                 Case(hi, "fem", "FE erosion, critical ε̄p 1.5"),

@@ -19,7 +19,7 @@ import numpy as np
 
 from cutting.units import LBF_PER_IN
 from studies import plots
-from studies.base import Study, chip_pieces, dissipation, level_scene, percent
+from studies.base import Study, chip_pieces, dissipation, level_scene, percent, stopped_note
 from studies.convergence import noise_pairs, richardson
 from studies.runner import Case
 
@@ -130,6 +130,7 @@ class Fig7(Study):
 
     def write(self, rep, done, root, level):
         fig, axes = plots.figure(3, 1, width=4.2)
+        stopped_note(rep, done)
         rows, headline, noisy, unfitted = [], {}, [], set()
         pairs_run = {c.method: pair_label(c) for c in done}
         for k, (q, unit, scale) in enumerate(QUANTITIES):

@@ -17,7 +17,7 @@ from cutting import scene as sc
 from cutting import theory
 from cutting.chip import chip_measures, cleavage_lines, stagnation_area
 from studies import plots
-from studies.base import Study, chip_pieces, dissipation, level_scene, steady_value
+from studies.base import Study, chip_pieces, dissipation, level_scene, steady_value, stopped_note
 from studies.frames import draw, last_frame
 from studies.runner import Case
 
@@ -47,13 +47,15 @@ def _image_grid(rep, name, caption, items, root, ncols, vmax=2.0, cmap="viridis"
     nrows = max(1, math.ceil(len(items) / ncols))
     fig, axes = plots.figure(ncols, nrows, width=3.6, height=3.3)
     art = None
-    for k, (c, _s, title) in enumerate(items):
+    for k, (c, s, title) in enumerate(items):
         ax = axes[k // ncols, k % ncols]
         fr = last_frame(c.folder(root))
         if fr is None:
             ax.set_axis_off()
             continue
         kw = {"zoom": zoom} if zoom else {}
+        if s.get("stopped_at_steady"):
+            title = f"{title}\nstopped at steady, {s['travel_done'] / c.scene.t0:.2g} t0"
         art = draw(ax, fr, c.scene, vmax=vmax, vmin=vmin, cmap=cmap, title=title, **kw)
     for k in range(len(items), nrows * ncols):
         axes[k // ncols, k % ncols].set_axis_off()
@@ -97,9 +99,10 @@ class Fig3(Study):
                          math.degrees(mer["phi"]), math.degrees(ls["phi"]) if ls else None,
                          chip_pieces(s), dissipation(s)])
             head[c.scene.name] = {"Fc": st.get("Fc"), "r": m["chip_thickness_ratio"]}
-        _image_grid(rep, "fig3_grid.png", "Chips at the end of the cut: rake +30°, 0°, −30° "
-                    "(rows) × t0 = 0.005, 0.010, 0.020 in (columns), coloured by ε̄p", items,
-                    root, 3)
+        stopped_note(rep, done)
+        _image_grid(rep, "fig3_grid.png", "Chips at the end of each run: rake +30°, 0°, −30° "
+                    "(rows) × t0 = 0.005, 0.010, 0.020 in (columns), coloured by ε̄p; a run "
+                    "stopped at steady shows its travel in t0", items, root, 3)
         rep.table("fig3", ["case", "status", "Fc N/mm", "Ft N/mm", "Merchant Fc",
                            "Merchant Fc, hardening", "Lee–Shaffer Fc", "chip ratio r",
                            "Merchant r", "Lee–Shaffer r", "shear angle φ °", "Merchant φ °",
@@ -125,7 +128,9 @@ class Fig4(Study):
                  ["sph.effects.conservative_smoothing=false", "sph.effects.artificial_stress=true"]))
 
     def cases(self, level):
-        base = level_scene("rake-45", level, self.RES[level])
+        # the whole travel: cleavage lines are counted over the substrate the scene's travel
+        # has passed (and at −45° the chip-formed travel, 27 t0, exceeds it anyway)
+        base = level_scene("rake-45", level, self.RES[level], stop_at_steady=False)
         return [Case(sc.apply_overrides(base, sets), "sph", label) for label, sets in
                 self.VARIANTS]
 
@@ -186,8 +191,10 @@ class Refinement(Study):
                          steady_value(s, "Fc"), steady_value(s, "Ft"),
                          chip_pieces(s), dissipation(s), s.get("wall_time_s")])
             head[c.label] = {"r": r, "stagnation_mm2": m["stagnation_mm2"]}
+        stopped_note(rep, done)
         _image_grid(rep, f"{self.name}_refinement.png", f"{self.scene_name} at three "
-                    "resolutions, coloured by ε̄p", items, root, 3)
+                    "resolutions, coloured by ε̄p (a run stopped at steady shows its travel)",
+                    items, root, 3)
         rep.table(self.name, ["cells across t0", "particles", "status", "t_c / t0",
                               "chip ratio r", "shear angle φ °", "stagnation area mm²",
                               "Fc N/mm", "Ft N/mm", "chip pieces", "numerical dissipation",

@@ -1,0 +1,32 @@
+"""Which studies' cases stop at steady (:mod:`cutting.stop`), at both levels.
+
+On (the default of :func:`studies.base.level_scene`): fig3, fig5, fig6 (chip pictures at the
+end of each run, which the rule allows only once the chip has formed; a stopped panel shows its
+travel), fig7 and accuracy_cost (steady forces; accuracy_cost's wall time is then the time to a
+steady Fc), effect_cost (the change in steady Fc per effect; the per-step cost comes from its
+own benchmark), force_model and replicas (steady forces). Off: fig2 (mass lost and the deleted
+chip share grow with the travel, and its movie and chips compare the methods at one tool
+position) and fig4 (cleavage lines counted over the substrate the scene's travel has passed).
+``theory`` reads the other studies' cases. A plain scene as written does not stop.
+"""
+
+import pytest
+
+from cutting import scene as sc
+from studies.registry import studies
+
+WHOLE_TRAVEL = {"fig2", "fig4"}
+
+
+@pytest.mark.parametrize("level", ["quick", "full"])
+def test_study_cases_stop_at_steady_except_where_the_figure_needs_the_whole_travel(level):
+    for name, study in studies().items():
+        if name == "theory":  # its cases are those of the other studies
+            continue
+        cases = study.cases(level)
+        want = name not in WHOLE_TRAVEL
+        assert {c.scene.outputs.stop_at_steady for c in cases} == {want}, name
+
+
+def test_a_scene_as_written_runs_the_whole_travel():
+    assert not any(sc.load(n).outputs.stop_at_steady for n in sc.builtin_names())
