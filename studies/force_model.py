@@ -70,9 +70,11 @@ TO_IP = {"Ktc": 1 / PSI, "Kte": 1 / LBF_PER_IN, "Kfc": 1 / PSI, "Kfe": 1 / LBF_P
 
 
 @cache
-def similar_scene(t0: float, rake_deg: float, level: str, resolution: int, base: str = BASE):
+def similar_scene(t0: float, rake_deg: float, level: str, resolution: int, base: str = BASE,
+                  stop_at_steady: bool = True):
     """``base`` scaled to uncut chip thickness ``t0`` [m] (every length × t0/t0_base but the
-    edge radius) at rake ``rake_deg``, with the level's overrides and ``resolution``."""
+    edge radius) at rake ``rake_deg``, with the level's overrides and ``resolution``
+    (:func:`studies.base.level_scene`, ``stop_at_steady`` passed on)."""
     b = sc.load(base)
     s = t0 / b.t0
     grading = ", ".join(f'{{depth = "{z.depth * s!r} m", factor = {z.factor}}}'
@@ -85,7 +87,7 @@ def similar_scene(t0: float, rake_deg: float, level: str, resolution: int, base:
             f"tool.height={b.tool.height * s!r} m", f"tool.length={b.tool.length * s!r} m",
             f"process.travel={b.process.travel * s!r} m", f"resolution.grading=[{grading}]",
             f"tool.rake={rake_deg!r} deg"]
-    return level_scene(base, level, resolution, sets)
+    return level_scene(base, level, resolution, sets, stop_at_steady=stop_at_steady)
 
 
 def usable(summary: dict | None) -> tuple[bool, str]:

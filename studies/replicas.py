@@ -33,19 +33,23 @@ from studies.force_model import similar_scene
 from studies.runner import Case
 
 BASE = "baseline"
-#: λ of the replicas: 1 is the fig7 case itself (shared with its cache)
+#: λ of the replicas: 1 is the fig7 scene (run to the whole travel here, see :func:`_scene`)
 FACTORS = (1.0, 1.1, 1.2, 1.3)
 RESOLUTIONS = {"quick": (6, 9, 12), "full": (10, 20, 40)}
 
 
 def _scene(level: str, n: int, lam: float):
-    """The baseline at ``n`` across t0 with every length × ``lam`` (1: the fig7 case)."""
+    """The baseline at ``n`` across t0 with every length × ``lam`` (1: the fig7 case at the
+    whole travel). No stop at steady: the study weighs the batch-means standard error against
+    the run-to-run spread, and a run that stops the first time its standard error falls below
+    a tolerance reports an error biased low (optional stopping)."""
     if lam == 1.0:
-        return level_scene(BASE, level, n)
+        return level_scene(BASE, level, n, stop_at_steady=False)
     from cutting import scene as sc
 
     b = sc.load(BASE)
-    return similar_scene(b.t0 * lam, round(math.degrees(b.tool.rake), 9), level, n)
+    return similar_scene(b.t0 * lam, round(math.degrees(b.tool.rake), 9), level, n,
+                         stop_at_steady=False)
 
 
 def ensemble(values, ses) -> dict:
