@@ -43,11 +43,18 @@ is if anything short; the drift test and the standard errors of 2. and 3. are th
   shear plane's horizontal extent t0 cot φ (0.9 t0 at +30°, 1.6 t0 at 0°, Merchant), so the
   window holds the passage of at least one whole shear zone of material and a force that
   oscillates with the chip's formation over about t0 shows in the drift test.
-* ``steady_tolerance = 0.02`` — 2 % of the force. Replayed on the histories of the quick
-  studies' runs (``python -m benchmarks.steady_replay``), 3 % stopped more runs but more of
-  them off their full-travel Fc by over one standard error; the full-travel runs themselves
-  reach 1.2–3.4 % (6–12 cells across t0), so 2 % stops a run only where its window is at least
-  as well resolved as a typical whole run.
+* ``steady_tolerance = 0.02`` — 2 % of the force. Replayed on the 42 histories of a fresh
+  clone's quick studies (``python -m benchmarks.steady_replay``): at 3 %, 22 runs would stop,
+  9 of them with a steady Fc more than one standard error from the full-travel value; at 2 %,
+  14 stop, 5 more than one standard error off and 1 more than two. The full-travel runs
+  themselves reach 1.2–3.4 % (6–12 cells across t0), so 2 % stops a run only where its window
+  is at least as well resolved as a typical whole run.
+
+**What the rule cannot see.** A force that is flat over the window and changes later: the SPH
+run with tearing everywhere (separation ``material``, fig2) is flat at 4.6 t0 and rises by 8 %
+after 4.5 t0 as its chip comes apart; stopped, its Fc is 6 standard errors below the
+full-travel value. fig2 runs the whole travel for its own reasons; a scene of that kind
+should too.
 """
 
 from __future__ import annotations
