@@ -77,6 +77,7 @@ class Energies:
     penalty: float = 0.0      # stored in the contact springs (part of 'other')
     mass_lost: float = 0.0    # kinetic + elastic energy carried away by deleted cells
     released: float = 0.0     # elastic energy released by points failing (part of 'other')
+    remesh: float = 0.0       # kinetic + elastic energy lost in state transfers (fem.restart)
     internal_work: float = 0.0
     initial_kinetic: float = 0.0  # the workpiece starts at the cutting speed
 
@@ -86,7 +87,8 @@ class Energies:
         return {"external_work": self.external_work + self.initial_kinetic,
                 "kinetic": self.kinetic,
                 "elastic": self.elastic, "plastic": self.plastic, "friction": self.friction,
-                "viscous": self.viscous, "other": self.penalty + self.mass_lost + self.released}
+                "viscous": self.viscous,
+                "other": self.penalty + self.mass_lost + self.released + self.remesh}
 
 
 @dataclass

@@ -1,0 +1,196 @@
+r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary, a new quad mesh.
+
+* :func:`scaled_jacobian` — the quality measure: per cell the minimum over its four corners of
+  the oriented scaled Jacobian ``s = sign0 · det[e₁, e₂] / (|e₁||e₂|)`` (e₁, e₂ the two edges
+  leaving the corner; 1 for a rectangle, 0 for a right angle collapsed, < 0 inverted — the
+  distortion check of :func:`fem.kernels.inspect_cells` is ``s ≤ 0``).
+  :func:`needs_remesh` the trigger: ``min s < threshold`` over live cells, or every
+  ``every`` steps.
+* :func:`boundary_loops` — the current boundary of a set of live cells as closed, ordered
+  loops of geometry nodes (counter-clockwise outer loop, clockwise holes), from the oriented
+  boundary facets of :func:`fem.contact.boundary_segments`.
+* :func:`size_field` — the scene's graded size: :meth:`cutting.scene.Resolution.spacing_at`
+  (the same bands as :mod:`fem.mesh` and the SPH spacing; the function is reused, not copied)
+  and the fine spacing within ``t0`` of the tool's sharp corner (the field follows the edge).
+* :func:`remesh` — each body meshed again by gmsh: **every current boundary node is kept** as
+  a mesh node (one gmsh line per boundary facet, transfinite with its two end nodes), so the
+  new boundary *is* the old polygon (area to round-off, the clamp corners kept) and the
+  interior is frontal-Delaunay for quads + blossom recombination at the size field. The
+  element stays the B-bar Q1 of :mod:`fem.model` (locking-free, ``tests/fem/test_remesh.py``
+  reruns the locking test on a remeshed block). If blossom leaves triangles (it can on a badly
+  graded boundary), the surface is meshed again at twice the size and every element split
+  (gmsh ``Mesh.SubdivisionAlgorithm`` 1, all quads; the boundary facets are then halved at
+  their midpoints, which lie on the old polygon, so it is still reproduced exactly).
+
+Boundary tags are carried **per facet**: ``tags`` maps a facet tag (e.g. :data:`fem.mesh.BOTTOM`)
+to a node set (the driven nodes, the clamp); an old boundary facet whose two nodes both lie in
+the set becomes a gmsh line of that physical group, and so a facet of the new mesh's
+``facet_tags`` with that value. Cell tags: the body number of each surface.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import contact as C
+from .mesh import MeshBundle
+
+#: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
+_NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
+
+
+def scaled_jacobian(x, cells, sign0) -> np.ndarray:
+    """Minimum oriented scaled Jacobian of each quad (nc,) on the coordinates ``x``; the two
+    edges at each corner taken counter-clockwise for a cell of ``sign0`` > 0."""
+    p = x[cells, :2]
+    out = np.full(len(cells), np.inf)
+    for a, b, c in _NEIGHBOURS:
+        e1 = p[:, b] - p[:, a]
+        e2 = p[:, c] - p[:, a]
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        n = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
+        s = np.where(n > 0.0, sign0 * det / np.where(n > 0.0, n, 1.0), -1.0)
+        out = np.minimum(out, s)
+    return out
+
+
+def needs_remesh(model, *, threshold: float = 0.2, every: int | None = None,
+                 cells=None) -> tuple[bool, float]:
+    """(remesh now?, min scaled Jacobian of the live ``cells``): quality below ``threshold``,
+    or ``every`` steps since the start (the model's :attr:`step_count`)."""
+    sel = np.arange(model.nc) if cells is None else np.asarray(cells)
+    sel = sel[model.alive[sel]]
+    q = float(scaled_jacobian(model.x, model.cells[sel], model.sign0[sel]).min())
+    due = every is not None and model.step_count > 0 and model.step_count % every == 0
+    return bool(q < threshold or due), q
+
+
+def boundary_loops(x, cells, sign0) -> list[np.ndarray]:
+    """Closed loops of geometry nodes around the cell set ``cells`` ((m, 4) node indices),
+    each ordered along the oriented boundary facets (outward normal on the right of the
+    direction of travel for a counter-clockwise loop); outer loop first (largest |area|).
+    Raises on a pinched boundary (a node with two outgoing facets)."""
+    seg = C.boundary_segments(cells, sign0, x.shape[0])
+    nxt: dict[int, int] = {}
+    for p, q in seg:
+        if int(p) in nxt:
+            raise RuntimeError(f"pinched boundary at node {int(p)}: two facets leave it")
+        nxt[int(p)] = int(q)
+    loops = []
+    while nxt:
+        start = next(iter(nxt))
+        loop = [start]
+        n = nxt.pop(start)
+        while n != start:
+            loop.append(n)
+            n = nxt.pop(n)
+        loops.append(np.array(loop, dtype=np.int64))
+    areas = [abs(polygon_area(x[lp, :2])) for lp in loops]
+    order = np.argsort(areas)[::-1]
+    return [loops[k] for k in order]
+
+
+def polygon_area(p) -> float:
+    """Signed (shoelace) area of the closed polygon ``p`` (n, 2), > 0 counter-clockwise."""
+    q = np.roll(p, -1, axis=0)
+    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+
+
+def size_field(scene):
+    """``h(x, y)`` [m]: the scene's graded spacing at height y (cut line at 0), and the fine
+    spacing within t0 of the tool's sharp corner."""
+    res, t0 = scene.resolution, scene.t0
+    fine = scene.fine_spacing
+    tip = np.asarray(scene.tool.corners()["sharp"], dtype=float)
+
+    def h(x, y):
+        s = res.spacing_at(y, t0)
+        if (x - tip[0]) ** 2 + (y - tip[1]) ** 2 < t0 * t0:
+            s = min(s, fine)
+        return s
+
+    return h
+
+
+def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
+           comm=None) -> MeshBundle:
+    """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
+    boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
+    ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc)."""
+    import gmsh
+    from mpi4py import MPI
+
+    # isort: split
+    from dolfinx.io import gmsh as dgmsh
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    tags = tags or {}
+    init_here = not gmsh.isInitialized()
+    if init_here:
+        gmsh.initialize(interruptible=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    try:
+        for split in (False, True):
+            gmsh.model.add("cutbench-remesh")
+            try:
+                if comm.rank == 0:
+                    ok = _build(gmsh, x, cells, sign0, bodies, size, tags, split)
+                    if not ok:
+                        continue
+                data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
+                return MeshBundle(data.mesh, data.cell_tags, data.facet_tags)
+            finally:
+                gmsh.model.remove()
+        raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
+    finally:
+        if init_here:
+            gmsh.finalize()
+
+
+def _build(gmsh, x, cells, sign0, bodies, size, tags, split) -> bool:
+    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
+    geo = gmsh.model.geo
+    lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
+    sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
+    for t, nodes in tags.items():
+        sets[t][np.asarray(nodes, dtype=np.int64)] = True
+    surfaces = {}
+    all_lines = []
+    for body, sel in bodies.items():
+        sel = np.asarray(sel, dtype=np.int64)
+        loops = boundary_loops(x, cells[sel], sign0[sel])
+        curve_loops = []
+        for loop in loops:
+            pts = [geo.addPoint(float(x[n, 0]), float(x[n, 1]), 0.0) for n in loop]
+            lines = []
+            for k in range(len(loop)):
+                a, b = loop[k], loop[(k + 1) % len(loop)]
+                ln = geo.addLine(pts[k], pts[(k + 1) % len(loop)])
+                lines.append(ln)
+                for t in tags:
+                    if sets[t][a] and sets[t][b]:
+                        lines_of_tag[t].append(ln)
+            all_lines += lines
+            curve_loops.append(geo.addCurveLoop(lines))
+        surfaces[body] = geo.addPlaneSurface(curve_loops)
+    geo.synchronize()
+    mesh = gmsh.model.mesh
+    for ln in all_lines:
+        mesh.setTransfiniteCurve(ln, 2)
+    for s in surfaces.values():
+        mesh.setAlgorithm(2, s, 8)  # frontal-Delaunay for quads
+        mesh.setRecombine(2, s)
+    f = 2.0 if split else 1.0
+    mesh.setSizeCallback(lambda dim, tag, px, py, pz, lc: f * size(px, py))
+    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)  # blossom
+    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1 if split else 0)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    for body, s in surfaces.items():
+        gmsh.model.addPhysicalGroup(2, [s], int(body))
+    for t, lns in lines_of_tag.items():
+        if lns:
+            gmsh.model.addPhysicalGroup(1, lns, int(t))
+    mesh.generate(2)
+    types = mesh.getElementTypes(2)
+    return not any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types)

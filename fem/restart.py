@@ -1,0 +1,143 @@
+r"""A model restarted on a new mesh with its state transferred (issue 11, FE-remesh).
+
+:func:`pack` collects what an :class:`fem.model.ExplicitModel` carries into the two stacks of
+:func:`fem.transfer.transfer` — nodal ``v``, ``a`` (plus any caller's nodal fields, e.g. the
+displacement), and per quadrature point σ (4), ε̄p, T, the failed indicator and the **current
+density** ``ρ = m_e / A_e`` of the cell (its lumped mass over its current area: the mass the
+old cell carries, so the new cells' masses follow the material, not ρ0 × the new areas, which
+differ by the elastic volume change). Arrays of effects that are off are carried as zeros and
+dropped again.
+
+:func:`restart` builds the new model (the same material rows, effects and numerics), writes the
+transferred state, sets the cell masses from the transferred density, copies the clock, the
+accumulators and the energies, lets the caller apply boundary conditions and contact
+(``setup(new_model, bundle)``), and then evaluates forces at the new state
+(:meth:`ExplicitModel.initialise`: a stress update with Δt = 0, which returns points that the
+transfer left outside the yield surface back onto it — booked by the kernel as plastic work).
+The energy lost by the transfer, ``ΔE = (K + E_el)_old − (K + E_el)_new`` (K = ½ Σ m v² with
+the nodal masses, E_el of :func:`fem.transfer.elastic_energy` with the transferred stress
+before that return), is booked as :attr:`fem.records.Energies.remesh` (part of 'other').
+The report of the transfer (:class:`Report`) gives that change and the mass change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from . import kernels as K
+from . import transfer as TR
+from .model import ExplicitModel
+
+#: columns of the quadrature-point stack of :func:`pack`
+POINT_FIELDS = ("sxx", "syy", "szz", "sxy", "eqps", "T", "failed", "rho")
+
+
+@dataclass
+class Report:
+    """One transfer: energies [J/m] before/after, mass [kg/m] before/after, wall time [s]."""
+
+    kinetic_old: float
+    kinetic_new: float
+    elastic_old: float
+    elastic_new: float
+    mass_old: float
+    mass_new: float
+    eqps_max_old: float
+    eqps_max_new: float
+    cells_old: int
+    cells_new: int
+    wall_s: float = 0.0
+
+    @property
+    def energy_lost(self) -> float:
+        return (self.kinetic_old + self.elastic_old) - (self.kinetic_new + self.elastic_new)
+
+    @property
+    def mass_change(self) -> float:
+        """Relative mass change ``M_new/M_old − 1``."""
+        return self.mass_new / self.mass_old - 1.0
+
+    def as_dict(self) -> dict:
+        return {**asdict(self), "energy_lost": self.energy_lost, "mass_change": self.mass_change}
+
+
+def pack(model, cells, extra_nodal=None):
+    """(nodal (nn, 4 + k), points (nc, nq, 8)) of ``model``: columns ``v, a`` then
+    ``extra_nodal`` (nn, k); points :data:`POINT_FIELDS`."""
+    nq = model.nq
+    nodal = np.hstack([model.v, model.a] + ([] if extra_nodal is None else [extra_nodal]))
+    pts = np.zeros((model.nc, nq, len(POINT_FIELDS)))
+    pts[..., :4] = model.sig
+    for j, name in ((4, "eqps"), (5, "T"), (6, "failed")):
+        a = getattr(model, name)
+        if len(a):
+            pts[..., j] = a
+    area = np.where(model.area > 0.0, model.area, 1.0)
+    pts[..., 7] = (model.cell_mass.sum(axis=1) / area)[:, None]
+    return nodal, pts
+
+
+def kinetic(model) -> float:
+    own = model.owned_geo
+    return 0.5 * float(np.sum(model.mass[own] * np.sum(model.v[own] ** 2, axis=1)))
+
+
+def restart(model, bundle, materials, *, cells=None, extra_nodal=None, setup=None,
+            criterion_cells=None):
+    """(new model on ``bundle`` (:class:`fem.mesh.MeshBundle`), transferred ``extra_nodal``,
+    :class:`Report`). ``materials``: the material rows the old model was built with (its own
+    table may be scaled by an effect); cell materials from ``bundle.cell_tags`` (body tag − 1,
+    as :func:`fem.run.build` numbers them); ``cells``: the old cells the state comes from
+    (default: the live ones); ``setup(new, bundle)``: boundary conditions and contact;
+    ``criterion_cells`` (nc_new,) bool: where the failure criterion acts (None: all)."""
+    import time
+
+    t_start = time.perf_counter()
+    cells = np.flatnonzero(model.alive) if cells is None else np.asarray(cells)
+    msh = bundle.mesh
+    nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
+    body = np.ones(nc, dtype=np.int64)
+    body[bundle.cell_tags.indices] = bundle.cell_tags.values
+    model.inspect()  # areas on the current geometry
+    nodal, pts = pack(model, cells, extra_nodal)
+    k_old, m_old = kinetic(model), model.total_mass()
+    e_old = TR.elastic_energy(model.sig[cells], TR.point_volumes(model.mesh)[cells], model.mats,
+                              model.mat_id[cells])
+    eq_old = float(model.eqps[cells].max()) if len(model.eqps) else 0.0
+    new_nodal, new_pts = TR.transfer(model.mesh, cells, msh, nodal, pts)
+
+    new = ExplicitModel(msh, body - 1, materials, model.effects, cfl=model.cfl, bbar=model.bbar,
+                        friction=model.friction, criterion_cells=criterion_cells)
+    new.v[:] = new_nodal[:, 0:2]
+    new.a[:] = new_nodal[:, 2:4]
+    new.sig[:] = new_pts[..., :4]
+    eqps, T = new_pts[..., 4].copy(), new_pts[..., 5].copy()
+    failed = TR.clean_points(eqps, T, new_pts[..., 6])
+    for name, val in (("eqps", eqps), ("T", T), ("failed", failed)):
+        if len(getattr(new, name)):
+            getattr(new, name)[:] = val
+    # cell masses from the transferred current density (ρ0 × area would not conserve mass)
+    rho = new_pts[..., 7].mean(axis=1)
+    K.cell_mass_matrix(new.x, new.cells, rho, new.cell_mass)
+    K.scatter_mass(new.cells, new.cell_mass, new.alive, new.mass)
+    dv = TR.point_volumes(msh)
+    e_new = TR.elastic_energy(new.sig, dv, new.mats, new.mat_id)
+    k_new = kinetic(new)
+    if setup is not None:
+        setup(new, bundle)
+    # clock, running sums and energies go on; forces at the new state
+    new.acc[...] = model.acc
+    new.initialise()
+    for key, val in vars(model.energy).items():
+        setattr(new.energy, key, val)
+    new.initial_mass = model.initial_mass
+    new.time, new.step_count, new.dt_prev = model.time, model.step_count, model.dt_prev
+    new.energy_time = model.energy_time
+    new._pending = model._pending  # work, friction and penalty energy pending for t_{n+1}
+    report = Report(k_old, k_new, e_old, e_new, m_old, new.total_mass(), eq_old,
+                    float(eqps.max()) if len(new.eqps) else 0.0, len(cells), nc)
+    new.energy.remesh += report.energy_lost
+    report.wall_s = time.perf_counter() - t_start
+    return new, new_nodal[:, 4:], report
