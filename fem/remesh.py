@@ -35,6 +35,10 @@ import numpy as np
 from . import contact as C
 from .mesh import MeshBundle
 
+#: further gmsh options of the remesh (name: value)
+GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blossom then
+# recombines the baseline at 9 cells across t0 without the split fallback (and a better
+# minimum scaled Jacobian at 6, 9 and 12)
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
 
@@ -52,6 +56,15 @@ def scaled_jacobian(x, cells, sign0) -> np.ndarray:
         s = np.where(n > 0.0, sign0 * det / np.where(n > 0.0, n, 1.0), -1.0)
         out = np.minimum(out, s)
     return out
+
+
+def mesh_quality(msh) -> np.ndarray:
+    """Minimum scaled Jacobian of each cell of a dolfinx quad mesh in its own orientation
+    (the larger of the two orientations' values: > 0 for every valid quad)."""
+    x = msh.geometry.x
+    c = np.asarray(msh.geometry.dofmaps[0])
+    one = np.ones(len(c))
+    return np.maximum(scaled_jacobian(x, c, one), scaled_jacobian(x, c, -one))
 
 
 def needs_remesh(model, *, threshold: float = 0.2, every: int | None = None,
@@ -138,6 +151,9 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
                     if not ok:
                         continue
                 data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
+                q = mesh_quality(data.mesh).min()
+                if not q > 0.0:
+                    raise RuntimeError(f"remeshed cell with scaled Jacobian {q:.3g} <= 0")
                 return MeshBundle(data.mesh, data.cell_tags, data.facet_tags)
             finally:
                 gmsh.model.remove()
@@ -186,6 +202,8 @@ def _build(gmsh, x, cells, sign0, bodies, size, tags, split) -> bool:
     gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1 if split else 0)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    for key, val in GMSH_OPTIONS.items():
+        gmsh.option.setNumber(key, val)
     for body, s in surfaces.items():
         gmsh.model.addPhysicalGroup(2, [s], int(body))
     for t, lns in lines_of_tag.items():

@@ -17,8 +17,9 @@ old function evaluated there):
   values) — then evaluated at the new mesh's quadrature points (dolfinx interpolation into the
   new quadrature space). Exact for a field linear (bilinear) in each old cell, so a constant
   stress and a linear ε̄p transfer to round-off. Between cells the projected field jumps,
-  and extrapolation to a cell's corners can overshoot the point values by up to
-  ``(√3 − 1)/2 ≈ 0.37`` of their spread in the cell (peak ε̄p, see the tests).
+  and extrapolation to a cell's corners (weights 1.866, −0.5, −0.5, 0.134 of the four point
+  values) can overshoot the largest point value of the cell by up to 1.0 × the spread of its
+  point values (peak ε̄p, see ``tests/fem/test_transfer.py``).
 
 The source is a submesh of the old mesh restricted to the cells given (one body's live cells),
 so no new point takes a value from another body (the tool) or a dead cell. Every pass carries

@@ -1,0 +1,179 @@
+r"""Remeshing (:mod:`fem.remesh`): quality measure, boundary polygon, tags, element, scene bodies."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.fem.helpers import al, block_model, smooth_ramp
+
+pytestmark = pytest.mark.fem
+
+H = 1e-3
+SY = 300e6
+
+
+def test_scaled_jacobian_of_known_quads():
+    """Exact values: the unit square → 1; a parallelogram with a 60° angle → sin 60°; a
+    square with one corner pushed through the opposite diagonal (a dart) → negative at that
+    corner. Corners in dolfinx order (0,0), (1,0), (0,1), (1,1)."""
+    from fem.remesh import scaled_jacobian
+
+    sq = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], float)
+    c = math.cos(math.pi / 3)
+    par = np.array([[0, 0, 0], [1, 0, 0], [c, math.sin(math.pi / 3), 0],
+                    [1 + c, math.sin(math.pi / 3), 0]], float)
+    dart = sq.copy()
+    dart[3, :2] = (0.2, 0.2)
+    x = np.vstack([sq, par, dart])
+    cells = np.arange(12).reshape(3, 4)
+    s = scaled_jacobian(x, cells, np.ones(3))
+    assert s[0] == pytest.approx(1.0, abs=1e-15)
+    assert s[1] == pytest.approx(math.sin(math.pi / 3), abs=1e-15)
+    assert s[2] < 0.0
+
+
+def _block():
+    """The 8×8 block with interior nodes moved by up to 0.3 of the spacing, its bottom
+    (y = 0) nodes."""
+    m = block_model(8, 8, H, H, al(), perturb=0.3, seed=5)
+    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
+    return m, bottom
+
+
+def _distort(m):
+    """A smooth non-affine motion of every node, x += 0.1 mm · (sin πy/H · y/H, sin πx/H ·
+    x/H): the boundary becomes a curved polygon."""
+    x, y = m.x[:, 0].copy(), m.x[:, 1].copy()
+    m.x[:, 0] += 0.1 * H * np.sin(np.pi * y / H) * y / H
+    m.x[:, 1] += 0.1 * H * np.sin(np.pi * x / H) * x / H
+
+
+def test_remeshed_boundary_is_the_old_polygon_and_tags_follow():
+    """Exact problem: the block of :func:`_block` moved by :func:`_distort` (a curved
+    boundary), remeshed at 0.09 mm with its bottom facets tagged 11. Every old boundary node
+    is a node of the new mesh (to 1e-15 H: the nodes are kept), so the new boundary is the
+    old polygon: the new cells' total area equals the polygon's shoelace area to round-off
+    (1e-12 relative: n ≈ 100 area terms of 1e-16 relative error each); the new facets
+    tagged 11 have exactly the old bottom nodes; all cells are quads of positive scaled
+    Jacobian."""
+    from fem import remesh as R
+
+    m, bottom = _block()
+    _distort(m)
+    (loop,) = R.boundary_loops(m.x, m.cells, m.sign0)
+    area = R.polygon_area(m.x[loop, :2])
+    assert area > 0.0  # counter-clockwise
+    b = R.remesh(m.x, m.cells, m.sign0, {1: np.arange(m.nc)}, lambda x, y: 0.09 * H,
+                 {11: bottom})
+    xn = b.mesh.geometry.x
+    cn = np.asarray(b.mesh.geometry.dofmaps[0])
+    d = np.linalg.norm(xn[None, :, :2] - m.x[loop, None, :2], axis=2).min(axis=1)
+    assert d.max() <= 1e-15 * H
+    q = R.scaled_jacobian(xn, cn, np.ones(len(cn)))
+    assert q.min() > 0.0
+    p = xn[cn, :2]
+    cell_area = 0.5 * np.abs((p[:, 1, 0] - p[:, 2, 0]) * (p[:, 3, 1] - p[:, 0, 1])
+                             - (p[:, 3, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 2, 1]))
+    assert cell_area.sum() == pytest.approx(area, rel=1e-12)
+    tagged = np.unique(np.asarray(_facet_nodes(b, 11)))
+    old = m.x[bottom, :2]
+    new = xn[tagged, :2]
+    assert len(new) == len(old)
+    assert np.linalg.norm(new[:, None] - old[None], axis=2).min(axis=1).max() <= 1e-15 * H
+
+
+def _facet_nodes(b, tag):
+    from dolfinx import mesh as dmesh
+
+    b.mesh.topology.create_connectivity(1, 2)
+    return dmesh.entities_to_geometry(b.mesh, 1, b.facet_tags.find(tag))
+
+
+def _compression_on(msh, bbar, strain=0.015):
+    """The locking test of ``tests/fem/test_plastic_contact.py`` (perfectly plastic,
+    ν = 0.49, plane strain, bottom stuck, top pressed by a frictionless platen) on the mesh
+    ``msh``: mean top pressure over the last 20 % divided by 2σ_y/√3."""
+    from cutting.laws import material_row
+    from fem.model import ExplicitModel
+
+    mat = al(yield_stress=SY, hardening_coefficient=0.0, luders_strain=0.0, poisson_ratio=0.49,
+             critical_tearing=None)
+    nc = msh.topology.index_map(2).size_local
+    m = ExplicitModel(msh, np.zeros(nc, dtype=np.int64), [material_row(mat, plastic=True)],
+                      {"plasticity": {}}, cfl=0.5, bbar=bbar)
+    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
+    top = m.nodes_where(lambda x, y: np.abs(y - H) < 1e-12)
+    m.prescribe(bottom, (0, 1), (0.0, 0.0))
+    m.prescribe(top, (1,), (0.0,))
+    m.driven = [top, bottom]
+    m.initialise()
+    V0 = 2e-4 * mat.wave_speed
+    t_end = strain * H / V0 / 0.85
+    loads = []
+    while m.time < t_end:
+        m.v_bc[top, 1] = -V0 * smooth_ramp(m.time, 0.3 * t_end)
+        assert m.step()
+        if m.time > 0.8 * t_end:
+            width = m.area.sum() / m.x[top, 1].mean()
+            loads.append(-m.reaction[top, 1].sum() / width)
+    return float(np.mean(loads)) / (2 * SY / math.sqrt(3)), m
+
+
+def test_locking_test_passes_on_a_remeshed_mesh():
+    """The project's locking test (``test_plane_strain_limit_load_without_locking``: exact
+    limit load P = 2σ_y/√3 × width) on the unstructured all-quad mesh that
+    :func:`fem.remesh.remesh` makes of the 8×8 block at 0.12 mm: the B-bar Q1 element that
+    the remesher keeps is within 3 % of the limit load; the same mesh with full volumetric
+    integration locks (> 1.10), so the test can tell on this mesh too."""
+    from fem import remesh as R
+
+    m, _ = _block()
+    b = R.remesh(m.x, m.cells, m.sign0, {1: np.arange(m.nc)}, lambda x, y: 0.12 * H)
+    ratio, mb = _compression_on(b.mesh, True)
+    assert ratio == pytest.approx(1.0, abs=0.03)
+    assert mb.eqps.max() > 0.005
+    b2 = R.remesh(m.x, m.cells, m.sign0, {1: np.arange(m.nc)}, lambda x, y: 0.12 * H)
+    locked, _ = _compression_on(b2.mesh, False)
+    assert locked > 1.10
+
+
+def test_baseline_scene_bodies_remesh_with_their_tags():
+    """The baseline scene (4 cells across t0, elastic tool) as built by :func:`fem.run.build`:
+    both bodies remeshed at the scene's size field (:func:`fem.remesh.size_field`), the
+    driven nodes (bottom + upstream) and the tool clamp carried as facet tags. Each body's
+    area is kept to round-off (1e-12 relative), all cells are quads, the workpiece cells
+    near the cut line have the fine spacing (median edge within 35 % of t0/4 — an
+    unstructured mesh at a target size), and the carried node sets are the old ones."""
+    from cutting import scene as sc
+    from fem import mesh as fmesh
+    from fem import remesh as R
+    from fem.run import build
+
+    scene = sc.load("baseline", ["resolution.cells_across_t0=4"])
+    model, info = build(scene)
+    body = info["body"]
+    bodies = {fmesh.WORKPIECE: np.flatnonzero(body == fmesh.WORKPIECE),
+              fmesh.TOOL: np.flatnonzero(body == fmesh.TOOL)}
+    tags = {fmesh.BOTTOM: info["driven"], fmesh.CLAMP: info["clamp"]}
+    b = R.remesh(model.x, model.cells, model.sign0, bodies, R.size_field(scene), tags)
+    xn = b.mesh.geometry.x
+    cn = np.asarray(b.mesh.geometry.dofmaps[0])
+    for tag, sel in bodies.items():
+        (loop, *holes) = R.boundary_loops(model.x, model.cells[sel], model.sign0[sel])
+        assert not holes
+        new = b.cell_tags.indices[b.cell_tags.values == tag]
+        p = xn[cn[new], :2]
+        a = 0.5 * np.abs((p[:, 1, 0] - p[:, 2, 0]) * (p[:, 3, 1] - p[:, 0, 1])
+                         - (p[:, 3, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 2, 1]))
+        assert a.sum() == pytest.approx(R.polygon_area(model.x[loop, :2]), rel=1e-12)
+    for tag, nodes in tags.items():
+        new = xn[np.unique(np.asarray(_facet_nodes(b, tag))), :2]
+        old = model.x[nodes, :2]
+        assert len(new) == len(old)
+        assert np.linalg.norm(new[:, None] - old[None], axis=2).min(axis=1).max() < 1e-15
+    work = b.cell_tags.indices[b.cell_tags.values == fmesh.WORKPIECE]
+    cy = xn[cn[work], 1].mean(axis=1)
+    near = work[np.abs(cy) < 0.5 * scene.t0]
+    edge = np.linalg.norm(xn[cn[near, 1], :2] - xn[cn[near, 0], :2], axis=1)
+    assert np.median(edge) == pytest.approx(scene.fine_spacing, rel=0.35)
