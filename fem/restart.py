@@ -5,8 +5,10 @@ r"""A model restarted on a new mesh with its state transferred (issue 11, FE-rem
 displacement), and per quadrature point σ (4), ε̄p, T, the failed indicator and the **current
 density** ``ρ = m_e / A_e`` of the cell (its lumped mass over its current area: the mass the
 old cell carries, so the new cells' masses follow the material, not ρ0 × the new areas, which
-differ by the elastic volume change). Arrays of effects that are off are carried as zeros and
-dropped again.
+differ by the elastic volume change) and the indicator of the separation model's locus (the
+cells where the failure criterion acts: a set of material, so it is transferred like the
+failed flag, not recomputed from current positions). Arrays of effects that are off are
+carried as zeros and dropped again.
 
 :func:`restart` builds the new model (the same material rows, effects and numerics), writes the
 transferred state, sets the cell masses from the transferred density, copies the clock, the
@@ -31,12 +33,12 @@ from . import transfer as TR
 from .model import ExplicitModel
 
 #: columns of the quadrature-point stack of :func:`pack`
-POINT_FIELDS = ("sxx", "syy", "szz", "sxy", "eqps", "T", "failed", "rho")
+POINT_FIELDS = ("sxx", "syy", "szz", "sxy", "eqps", "T", "failed", "rho", "crit")
 
 
 @dataclass
 class Report:
-    """One transfer: energies [J/m] before/after, mass [kg/m] before/after, wall time [s]."""
+    """One transfer: energies [J/m] and masses [kg/m] before/after, peak ε̄p, cells, times [s]."""
 
     kinetic_old: float
     kinetic_new: float
@@ -49,6 +51,8 @@ class Report:
     cells_old: int
     cells_new: int
     wall_s: float = 0.0
+    remesh_s: float = 0.0  # the gmsh part, when a caller remeshed (fem.remesh_scene)
+    cpu_s: float = 0.0
 
     @property
     def energy_lost(self) -> float:
@@ -63,8 +67,8 @@ class Report:
         return {**asdict(self), "energy_lost": self.energy_lost, "mass_change": self.mass_change}
 
 
-def pack(model, cells, extra_nodal=None):
-    """(nodal (nn, 4 + k), points (nc, nq, 8)) of ``model``: columns ``v, a`` then
+def pack(model, extra_nodal=None):
+    """(nodal (nn, 4 + k), points (nc, nq, 9)) of ``model``: columns ``v, a`` then
     ``extra_nodal`` (nn, k); points :data:`POINT_FIELDS`."""
     nq = model.nq
     nodal = np.hstack([model.v, model.a] + ([] if extra_nodal is None else [extra_nodal]))
@@ -76,6 +80,7 @@ def pack(model, cells, extra_nodal=None):
             pts[..., j] = a
     area = np.where(model.area > 0.0, model.area, 1.0)
     pts[..., 7] = (model.cell_mass.sum(axis=1) / area)[:, None]
+    pts[..., 8] = model.crit[:, None]
     return nodal, pts
 
 
@@ -84,30 +89,42 @@ def kinetic(model) -> float:
     return 0.5 * float(np.sum(model.mass[own] * np.sum(model.v[own] ** 2, axis=1)))
 
 
-def restart(model, bundle, materials, *, cells=None, extra_nodal=None, setup=None,
+def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=None,
             criterion_cells=None):
     """(new model on ``bundle`` (:class:`fem.mesh.MeshBundle`), transferred ``extra_nodal``,
     :class:`Report`). ``materials``: the material rows the old model was built with (its own
     table may be scaled by an effect); cell materials from ``bundle.cell_tags`` (body tag − 1,
-    as :func:`fem.run.build` numbers them); ``cells``: the old cells the state comes from
-    (default: the live ones); ``setup(new, bundle)``: boundary conditions and contact;
-    ``criterion_cells`` (nc_new,) bool: where the failure criterion acts (None: all)."""
+    as :func:`fem.run.build` numbers them); ``pairs``: ``[(old cells, new cells), ...]``, one
+    transfer per pair (one per body: no value crosses between bodies; default: the live old
+    cells onto all new cells); ``setup(new, bundle)``: boundary conditions and contact;
+    ``criterion_cells`` (nc_new,) bool: where the failure criterion acts (None: the transferred
+    locus, a cell whose points' mean indicator is ≥ ½)."""
     import time
 
     t_start = time.perf_counter()
-    cells = np.flatnonzero(model.alive) if cells is None else np.asarray(cells)
     msh = bundle.mesh
     nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
+    if pairs is None:
+        pairs = [(np.flatnonzero(model.alive), np.arange(nc))]
     body = np.ones(nc, dtype=np.int64)
     body[bundle.cell_tags.indices] = bundle.cell_tags.values
     model.inspect()  # areas on the current geometry
-    nodal, pts = pack(model, cells, extra_nodal)
+    nodal, pts = pack(model, extra_nodal)
+    old = np.concatenate([np.asarray(o) for o, _ in pairs])
     k_old, m_old = kinetic(model), model.total_mass()
-    e_old = TR.elastic_energy(model.sig[cells], TR.point_volumes(model.mesh)[cells], model.mats,
-                              model.mat_id[cells])
-    eq_old = float(model.eqps[cells].max()) if len(model.eqps) else 0.0
-    new_nodal, new_pts = TR.transfer(model.mesh, cells, msh, nodal, pts)
+    e_old = TR.elastic_energy(model.sig[old], TR.point_volumes(model.mesh)[old], model.mats,
+                              model.mat_id[old])
+    eq_old = float(model.eqps[old].max()) if len(model.eqps) else 0.0
+    new_nodal = np.zeros((msh.geometry.x.shape[0], nodal.shape[1]))
+    new_pts = np.zeros((nc,) + pts.shape[1:])
+    for old_cells, new_cells in pairs:
+        n_k, p_k = TR.transfer(model.mesh, old_cells, msh, nodal, pts, new_cells)
+        mine = np.unique(np.asarray(msh.geometry.dofmaps[0])[np.asarray(new_cells)])
+        new_nodal[mine] = n_k[mine]
+        new_pts[np.asarray(new_cells)] = p_k
 
+    if criterion_cells is None:
+        criterion_cells = new_pts[..., 8].mean(axis=1) >= 0.5
     new = ExplicitModel(msh, body - 1, materials, model.effects, cfl=model.cfl, bbar=model.bbar,
                         friction=model.friction, criterion_cells=criterion_cells)
     new.v[:] = new_nodal[:, 0:2]
@@ -137,7 +154,7 @@ def restart(model, bundle, materials, *, cells=None, extra_nodal=None, setup=Non
     new.energy_time = model.energy_time
     new._pending = model._pending  # work, friction and penalty energy pending for t_{n+1}
     report = Report(k_old, k_new, e_old, e_new, m_old, new.total_mass(), eq_old,
-                    float(eqps.max()) if len(new.eqps) else 0.0, len(cells), nc)
+                    float(eqps.max()) if len(new.eqps) else 0.0, len(old), nc)
     new.energy.remesh += report.energy_lost
     report.wall_s = time.perf_counter() - t_start
     return new, new_nodal[:, 4:], report

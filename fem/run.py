@@ -81,37 +81,55 @@ def _tool_loop(model, tool_cells) -> np.ndarray:
 def build(scene):
     """The FE model of ``scene`` with its boundary conditions and contact: (model, info)."""
     fx = scene.effects_for("fem")
-    notes = []
     bundle = fmesh.scene_mesh(scene)
     msh = bundle.mesh
     nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
     body = np.full(nc, fmesh.WORKPIECE, dtype=np.int64)
     body[bundle.cell_tags.indices] = bundle.cell_tags.values
-    rows = [material_row(scene.material, plastic="plasticity" in fx)]
+    model = ExplicitModel(msh, np.where(body == fmesh.TOOL, 1, 0), material_rows(scene), fx,
+                          cfl=scene.fem.cfl, friction=scene.process.friction,
+                          criterion_cells=criterion_cells(scene, msh, body))
+    V = scene.process.cutting_speed
+    model.v[model.nodes_of_cells(np.flatnonzero(body == fmesh.WORKPIECE)), 0] = V
+    ft = bundle.facet_tags
+    driven = np.union1d(model.nodes_of_facets(ft.find(fmesh.BOTTOM)),
+                        model.nodes_of_facets(ft.find(fmesh.UPSTREAM)))
+    clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP)) if scene.tool.elastic else None
+    info = equip(scene, model, body, driven, clamp)
+    model.initialise()
+    return model, info
+
+
+def material_rows(scene) -> list:
+    """The material rows of the model of ``scene``: workpiece (0), elastic tool (1)."""
+    rows = [material_row(scene.material, plastic="plasticity" in scene.effects_for("fem"))]
     if scene.tool.elastic:
         rows.append(material_row(scene.tool.material, plastic=False))
-    mat_id = np.where(body == fmesh.TOOL, 1, 0)
+    return rows
+
+
+def criterion_cells(scene, msh, body):
+    """The cells of the separation model's locus (workpiece only), or None (everywhere)."""
     ys = msh.geometry.x[np.asarray(msh.geometry.dofmaps[0])][:, :, 1]
     crit = locus(ys.mean(axis=1), scene.fine_spacing, scene.separation_for("fem"),
                  half_height=0.5 * (ys.max(axis=1) - ys.min(axis=1)))
     if crit is not None:
         crit &= body == fmesh.WORKPIECE
-    model = ExplicitModel(msh, mat_id, rows, fx, cfl=scene.fem.cfl,
-                          friction=scene.process.friction, criterion_cells=crit)
+    return crit
+
+
+def equip(scene, model, body, driven, clamp) -> dict:
+    """Boundary conditions and contact of ``model`` (cells of body ``body``): the ``driven``
+    nodes at the cutting speed, the tool's ``clamp`` nodes fixed (elastic tool), penalty
+    contact with the tool. Returns the run's info (before :meth:`initialise`)."""
     V = scene.process.cutting_speed
     work_cells = np.flatnonzero(body == fmesh.WORKPIECE)
-    work_nodes = model.nodes_of_cells(work_cells)
-    model.v[work_nodes, 0] = V
-    ft = bundle.facet_tags
-    driven = np.union1d(model.nodes_of_facets(ft.find(fmesh.BOTTOM)),
-                        model.nodes_of_facets(ft.find(fmesh.UPSTREAM)))
     model.prescribe(driven, (0, 1), (V, 0.0))
     model.driven = [driven]
     k = contact_stiffness(scene.material, scene.tool.material if scene.tool.elastic else None,
                           scene.fem.contact_penalty)  # [N/m per m width]: ρc² of the softer body
-    info = {"driven": driven, "notes": notes, "body": body, "mass_scale": model.mass_factor}
+    info = {"driven": driven, "notes": [], "body": body, "mass_scale": model.mass_factor}
     if scene.tool.elastic:
-        clamp = model.nodes_of_facets(ft.find(fmesh.CLAMP))
         model.prescribe(clamp, (0, 1), (0.0, 0.0))
         info["clamp"] = clamp
         info["tool_nodes"] = model.nodes_of_cells(np.flatnonzero(body == fmesh.TOOL))
@@ -122,8 +140,7 @@ def build(scene):
     else:
         model.set_contact(Contact("rigid", work_cells, geometry=scene.tool.geometry(),
                                   stiffness=k))
-    model.initialise()
-    return model, info
+    return info
 
 
 def tool_forces(model, info, reading: str = "clamp"):

@@ -85,21 +85,24 @@ def _extrapolation():
     return np.linalg.inv(A)
 
 
-def transfer(old_mesh, old_cells, new_mesh, nodal, points):
+def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None):
     """Nodal and quadrature-point fields of ``old_mesh`` (restricted to ``old_cells``) on
-    ``new_mesh``.
+    ``new_mesh`` (restricted to ``new_cells``, default all).
 
     ``nodal`` (nn_old, k) in old geometry-node numbering; ``points`` (nc_old, nq, m) per old
-    cell and Gauss point. Returns ``(nodal_new (nn_new, k), points_new (nc_new, nq, m))`` in
-    the new mesh's geometry-node and cell numbering. Raises if a new node or point lies in no
-    old cell of ``old_cells`` (the extra component of ones, module doc).
+    cell and Gauss point. Returns ``(nodal_new (nn_new, k), points_new (len(new_cells), nq,
+    m))`` in the new mesh's geometry-node numbering (zero on nodes of no cell of
+    ``new_cells``) and in the order of ``new_cells``. Raises if a new node or point lies in
+    no old cell of ``old_cells`` (the extra component of ones, module doc).
     """
     old_cells = np.asarray(old_cells, dtype=np.int32)
     sub, cell_map, _, node_map = dmesh.create_submesh(old_mesh, 2, old_cells)
     sub_cells = np.arange(len(old_cells), dtype=np.int32)
     parent = cell_map.sub_topology_to_topology(sub_cells, False)
-    new_cells = np.arange(new_mesh.topology.index_map(2).size_local
-                          + new_mesh.topology.index_map(2).num_ghosts, dtype=np.int32)
+    if new_cells is None:
+        new_cells = np.arange(new_mesh.topology.index_map(2).size_local
+                              + new_mesh.topology.index_map(2).num_ghosts)
+    new_cells = np.asarray(new_cells, dtype=np.int32)
     nodal = np.asarray(nodal, dtype=float)
     points = np.asarray(points, dtype=float)
 
@@ -112,6 +115,7 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points):
     _interpolate(f1, f0, new_cells)
     out_nodal = np.zeros((new_mesh.geometry.x.shape[0], k + 1))
     out_nodal[_geo_of_dofs(V1, new_mesh)] = f1.x.array.reshape(-1, k + 1)
+    mine = np.unique(np.asarray(new_mesh.geometry.dofmaps[0])[new_cells])
 
     # point pass: DG Q1 through the Gauss values (L2 projection, module doc) → new points
     m = points.shape[2]
@@ -124,8 +128,8 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points):
     g0.x.array.reshape(-1, m + 1)[dofs.ravel()] = corner.reshape(-1, m + 1)
     _interpolate(g1, g0, new_cells)
     qdm = np.asarray(Q1.dofmap.list)  # (nc_new, nq) point dofs of each cell
-    out_points = g1.x.array.reshape(-1, m + 1)[qdm]
-    lost_n = np.abs(out_nodal[:, -1] - 1.0).max()
+    out_points = g1.x.array.reshape(-1, m + 1)[qdm[new_cells]]
+    lost_n = np.abs(out_nodal[mine, -1] - 1.0).max()
     lost_q = np.abs(out_points[..., -1] - 1.0).max()
     if not (lost_n < 1e-8 and lost_q < 1e-8):
         raise RuntimeError(f"transfer: new points outside the old cells (ones component off "
