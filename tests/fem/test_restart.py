@@ -84,3 +84,46 @@ def test_run_goes_on_after_a_remesh_with_its_energy_booked():
     assert abs(rep.energy_lost) < 0.01 * (rep.elastic_old + rep.kinetic_old)
     assert abs(rep.mass_change) < 1e-5
     assert worst < worst0 + 0.002
+
+
+def test_baseline_cut_goes_on_past_a_remesh():
+    """The baseline scene at 4 cells across t0 with the parting-row separation and no element
+    deletion (``fem.effects.element_deletion=false``, ``fem.separation.model=cut_line``: the
+    set-up whose Q1 mesh inverts in front of the tool, see ``cutting/scenes/baseline.toml``),
+    cut until the minimum scaled Jacobian falls below 0.2 (:func:`fem.remesh.needs_remesh`),
+    remeshed once (:func:`fem.remesh_scene.remesh_engine`) and cut on for 2000 more steps.
+
+    Checks: the remesh restores the quality (> 0.35: a fresh gmsh mesh); the run goes on
+    without distortion; the transfer's energy change is booked in ``Energies.remesh`` and is
+    below 1 % of the stored (kinetic + elastic) energy; the mass (both bodies) changes by
+    less than 1e-3 of the chip layer's, ρ t0 × the workpiece length (the issue's limit); the energy
+    balance error stays below 1 % of the external work; the clamp force is finite and pushes
+    the tool back (Fc > 0)."""
+    from cutting import scene as sc
+    from fem import remesh as R
+    from fem.remesh_scene import remesh_engine
+    from fem.run import FEEngine
+
+    scene = sc.load("baseline", ["resolution.cells_across_t0=4",
+                                 "fem.effects.element_deletion=false",
+                                 "fem.separation.model=cut_line"])
+    eng = FEEngine(scene)
+    for _ in range(40000):
+        due, q = R.needs_remesh(eng.model)
+        if due:
+            break
+        assert eng.step() is None
+    assert due
+    rep = remesh_engine(eng)
+    assert R.needs_remesh(eng.model)[1] > 0.35
+    assert eng.model.energy.remesh == pytest.approx(rep.energy_lost, rel=1e-12)
+    assert abs(rep.energy_lost) < 0.01 * (rep.kinetic_old + rep.elastic_old)
+    chip = scene.material.density * scene.t0 * scene.workpiece.length
+    assert abs(rep.mass_new - rep.mass_old) < 1e-3 * chip
+    for _ in range(2000):
+        assert eng.step() is None
+    e = eng.energies()
+    print({"report": rep.as_dict(), "energies": e, "loads": eng.loads()["clamp"]})
+    assert abs(e["balance_error"]) < 0.01
+    fc = eng.loads()["clamp"][0]
+    assert math.isfinite(fc) and fc > 0.0
