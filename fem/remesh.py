@@ -2,10 +2,13 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 
 * :func:`scaled_jacobian` — the quality measure: per cell the minimum over its four corners of
   the oriented scaled Jacobian ``s = sign0 · det[e₁, e₂] / (|e₁||e₂|)`` (e₁, e₂ the two edges
-  leaving the corner; 1 for a rectangle, 0 for a right angle collapsed, < 0 inverted — the
-  distortion check of :func:`fem.kernels.inspect_cells` is ``s ≤ 0``).
-  :func:`needs_remesh` the trigger: ``min s < threshold`` over live cells, or every
-  ``every`` steps.
+  leaving the corner; the sine of the corner angle for a parallelogram: 1 for a rectangle,
+  0 when two edges at a corner line up, < 0 inverted — the distortion check of
+  :func:`fem.kernels.inspect_cells` that ends a run is ``s ≤ 0``).
+  :func:`needs_remesh` the trigger: ``min s < threshold`` over live cells (default 0.2, an
+  angle of 11.5° or 168.5° at a corner, chosen because the baseline's cells at the tool tip
+  go from 0.2 to inverted in ≈ 500 steps at 6 across t0, while a fresh gmsh mesh of it starts
+  at 0.4–0.55), or every ``every`` steps.
 * :func:`boundary_loops` — the current boundary of a set of live cells as closed, ordered
   loops of geometry nodes (counter-clockwise outer loop, clockwise holes), from the oriented
   boundary facets of :func:`fem.contact.boundary_segments`.
@@ -15,12 +18,17 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 * :func:`remesh` — each body meshed again by gmsh: **every current boundary node is kept** as
   a mesh node (one gmsh line per boundary facet, transfinite with its two end nodes), so the
   new boundary *is* the old polygon (area to round-off, the clamp corners kept) and the
-  interior is frontal-Delaunay for quads + blossom recombination at the size field. The
+  interior is frontal-Delaunay for quads (else frontal-Delaunay, else Delaunay:
+  :data:`ATTEMPTS`) + blossom recombination at the size field. The
   element stays the B-bar Q1 of :mod:`fem.model` (locking-free, ``tests/fem/test_remesh.py``
   reruns the locking test on a remeshed block). If blossom leaves triangles (it can on a badly
   graded boundary), the surface is meshed again at twice the size and every element split
   (gmsh ``Mesh.SubdivisionAlgorithm`` 1, all quads; the boundary facets are then halved at
   their midpoints, which lie on the old polygon, so it is still reproduced exactly).
+
+Not done: the boundary is never re-sampled (its nodes are material points kept from the
+first mesh, plus the midpoints of the split fallback, which then stay): no coarsening of a
+stretched free surface or refinement of a compressed one yet.
 
 Boundary tags are carried **per facet**: ``tags`` maps a facet tag (e.g. :data:`fem.mesh.BOTTOM`)
 to a node set (the driven nodes, the clamp); an old boundary facet whose two nodes both lie in
@@ -39,6 +47,10 @@ from .mesh import MeshBundle
 GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blossom then
 # recombines the baseline at 9 cells across t0 without the split fallback (and a better
 # minimum scaled Jacobian at 6, 9 and 12)
+#: the gmsh tries in turn (2-D algorithm, split): frontal-Delaunay for quads, frontal-Delaunay,
+#: Delaunay — each recombined by blossom — then the split fallback (module doc), whose halved
+#: boundary facets stay in later remeshes (the boundary nodes are kept), so it comes last
+ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
 
@@ -143,11 +155,11 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
     try:
-        for split in (False, True):
+        for algorithm, split in ATTEMPTS:
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
-                    ok = _build(gmsh, x, cells, sign0, bodies, size, tags, split)
+                    ok = _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split)
                     if not ok:
                         continue
                 data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
@@ -163,7 +175,7 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
             gmsh.finalize()
 
 
-def _build(gmsh, x, cells, sign0, bodies, size, tags, split) -> bool:
+def _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split) -> bool:
     """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
     geo = gmsh.model.geo
     lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
@@ -194,7 +206,7 @@ def _build(gmsh, x, cells, sign0, bodies, size, tags, split) -> bool:
     for ln in all_lines:
         mesh.setTransfiniteCurve(ln, 2)
     for s in surfaces.values():
-        mesh.setAlgorithm(2, s, 8)  # frontal-Delaunay for quads
+        mesh.setAlgorithm(2, s, algorithm)
         mesh.setRecombine(2, s)
     f = 2.0 if split else 1.0
     mesh.setSizeCallback(lambda dim, tag, px, py, pz, lc: f * size(px, py))
