@@ -177,3 +177,17 @@ def test_baseline_scene_bodies_remesh_with_their_tags():
     near = work[np.abs(cy) < 0.5 * scene.t0]
     edge = np.linalg.norm(xn[cn[near, 1], :2] - xn[cn[near, 0], :2], axis=1)
     assert np.median(edge) == pytest.approx(scene.fine_spacing, rel=0.35)
+
+
+def test_trigger_rule():
+    """:func:`fem.remesh.needs_remesh`: the undistorted 4×4 block (quality 1) is not due at
+    threshold 0.2, is due at threshold 1.01 (quality below it), and with ``every=10`` is due
+    at step 10 and 20, not at 0 or 15; the quality returned is the minimum scaled Jacobian."""
+    from fem import remesh as R
+
+    m = block_model(4, 4, H, H, al())
+    assert R.needs_remesh(m) == (False, pytest.approx(1.0, abs=1e-12))
+    assert R.needs_remesh(m, threshold=1.01)[0]
+    for step, due in ((0, False), (10, True), (15, False), (20, True)):
+        m.step_count = step
+        assert R.needs_remesh(m, every=10)[0] is due
