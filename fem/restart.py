@@ -19,7 +19,11 @@ transfer left outside the yield surface back onto it — booked by the kernel as
 The energy lost by the transfer, ``ΔE = (K + E_el)_old − (K + E_el)_new`` (K = ½ Σ m v² with
 the nodal masses, E_el of :func:`fem.transfer.elastic_energy` with the transferred stress
 before that return), is booked as :attr:`fem.records.Energies.remesh` (part of 'other').
-The report of the transfer (:class:`Report`) gives that change and the mass change.
+The interpolated density conserves mass only to the interpolation error (a few 1e-6 of the
+body per transfer in the tests, up to 7e-5 in the baseline cut): the new cell masses of each
+body are then scaled by one factor to that body's old mass, so no mass is lost or gained; the
+report (:class:`Report`) gives the interpolated mass before that correction
+(``mass_interpolated``, :attr:`Report.mass_change`) and the energy change.
 """
 
 from __future__ import annotations
@@ -45,7 +49,8 @@ class Report:
     elastic_old: float
     elastic_new: float
     mass_old: float
-    mass_new: float
+    mass_new: float           # after the per-body correction (= mass_old to round-off)
+    mass_interpolated: float  # from the transferred density, before the correction
     eqps_max_old: float
     eqps_max_new: float
     cells_old: int
@@ -60,8 +65,8 @@ class Report:
 
     @property
     def mass_change(self) -> float:
-        """Relative mass change ``M_new/M_old − 1``."""
-        return self.mass_new / self.mass_old - 1.0
+        """The transfer's relative mass error before the correction, ``M_interp/M_old − 1``."""
+        return self.mass_interpolated / self.mass_old - 1.0
 
     def as_dict(self) -> dict:
         return {**asdict(self), "energy_lost": self.energy_lost, "mass_change": self.mass_change}
@@ -111,7 +116,7 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     model.inspect()  # areas on the current geometry
     nodal, pts = pack(model, extra_nodal)
     old = np.concatenate([np.asarray(o) for o, _ in pairs])
-    k_old, m_old = kinetic(model), model.total_mass()
+    k_old, m_old = kinetic(model), float(model.cell_mass[old].sum())
     e_old = TR.elastic_energy(model.sig[old], TR.point_volumes(model.mesh)[old], model.mats,
                               model.mat_id[old])
     eq_old = float(model.eqps[old].max()) if len(model.eqps) else 0.0
@@ -138,6 +143,10 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     # cell masses from the transferred current density (ρ0 × area would not conserve mass)
     rho = new_pts[..., 7].mean(axis=1)
     K.cell_mass_matrix(new.x, new.cells, rho, new.cell_mass)
+    m_interp = float(new.cell_mass.sum())
+    for old_cells, new_cells in pairs:  # one factor per body: its old mass (module doc)
+        new.cell_mass[new_cells] *= (model.cell_mass[old_cells].sum()
+                                     / new.cell_mass[new_cells].sum())
     K.scatter_mass(new.cells, new.cell_mass, new.alive, new.mass)
     dv = TR.point_volumes(msh)
     e_new = TR.elastic_energy(new.sig, dv, new.mats, new.mat_id)
@@ -153,7 +162,8 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     new.time, new.step_count, new.dt_prev = model.time, model.step_count, model.dt_prev
     new.energy_time = model.energy_time
     new._pending = model._pending  # work, friction and penalty energy pending for t_{n+1}
-    report = Report(k_old, k_new, e_old, e_new, m_old, new.total_mass(), eq_old,
+    report = Report(k_old, k_new, e_old, e_new, m_old, float(new.cell_mass.sum()), m_interp,
+                    eq_old,
                     float(eqps.max()) if len(new.eqps) else 0.0, len(old), nc)
     new.energy.remesh += report.energy_lost
     report.wall_s = time.perf_counter() - t_start

@@ -74,8 +74,9 @@ def test_run_goes_on_after_a_remesh_with_its_energy_booked():
     lost by the transfer is booked (``Energies.remesh``, in 'other') and is below 1 % of the
     stored energy; over the second half of the run the balance error of the remeshed run
     stays within 0.2 % (of the external work) of the straight run's (the books close across
-    the restart: an unbooked transfer change or lost pending work would show there); the mass after the
-    transfer is within 1e-5 of the old (the issue allows 1e-3)."""
+    the restart: an unbooked transfer change or lost pending work would show there); the
+    interpolated mass is within 1e-5 of the old (the issue allows 1e-3), the corrected mass
+    equal to it (1e-12)."""
     ratio0, worst0, e0, _ = _run(None)
     ratio, worst, e, rep = _run(0.4)
     print({"straight": (ratio0, worst0), "remeshed": (ratio, worst), "report": rep.as_dict(),
@@ -83,6 +84,7 @@ def test_run_goes_on_after_a_remesh_with_its_energy_booked():
     assert ratio == pytest.approx(1.0, abs=0.03)
     assert abs(rep.energy_lost) < 0.01 * (rep.elastic_old + rep.kinetic_old)
     assert abs(rep.mass_change) < 1e-5
+    assert rep.mass_new == pytest.approx(rep.mass_old, rel=1e-12)
     assert worst < worst0 + 0.002
 
 
@@ -95,8 +97,10 @@ def test_baseline_cut_goes_on_past_a_remesh():
 
     Checks: the remesh restores the quality (> 0.35: a fresh gmsh mesh); the run goes on
     without distortion; the transfer's energy change is booked in ``Energies.remesh`` and is
-    below 1 % of the stored (kinetic + elastic) energy; the mass (both bodies) changes by
-    less than 1e-3 of the chip layer's, ρ t0 × the workpiece length (the issue's limit); the energy
+    below 1 % of the stored (kinetic + elastic) energy; the interpolated mass (both bodies)
+    is within 1e-3 of the chip layer's mass, ρ t0 × the workpiece length (the issue's limit),
+    and after the per-body correction of :mod:`fem.restart` the mass is the old one (1e-12);
+    the energy
     balance error stays below 1 % of the external work; the clamp force is finite and pushes
     the tool back (Fc > 0)."""
     from cutting import scene as sc
@@ -119,7 +123,9 @@ def test_baseline_cut_goes_on_past_a_remesh():
     assert eng.model.energy.remesh == pytest.approx(rep.energy_lost, rel=1e-12)
     assert abs(rep.energy_lost) < 0.01 * (rep.kinetic_old + rep.elastic_old)
     chip = scene.material.density * scene.t0 * scene.workpiece.length
-    assert abs(rep.mass_new - rep.mass_old) < 1e-3 * chip
+    assert abs(rep.mass_interpolated - rep.mass_old) < 1e-3 * chip
+    assert rep.mass_new == pytest.approx(rep.mass_old, rel=1e-12)
+    assert eng.model.total_mass() == pytest.approx(rep.mass_old, rel=1e-12)
     for _ in range(2000):
         assert eng.step() is None
     e = eng.energies()
