@@ -45,6 +45,7 @@ class ForceForms:
         self.Q = fem.functionspace(msh, qe)
         pts, wts = basix.make_quadrature(basix.CellType.quadrilateral, QUADRATURE_DEGREE)
         self.wq = np.asarray(wts, dtype=float)
+        self.points = np.asarray(pts, dtype=float)  # (nq, 2) on [0, 1]² (the fused pass's too)
         self.nq = len(wts)
         self.sig_q = fem.Function(self.Q, name="stress")
         self.v_fun = fem.Function(self.V, name="velocity")
@@ -132,3 +133,16 @@ class ForceForms:
         self.f_vec.scatter_forward()  # owners' totals back to the ghosts (no-op in serial)
         K.to_geometry(b.reshape(-1, 2), self.dof_to_geo, out)
         return out
+
+    def complete(self, f) -> np.ndarray:
+        """A geometry-numbered nodal force ``f`` (nn, 2) summed over the owned cells only (the
+        fused pass): ghost-node contributions added to their owners and the totals sent back
+        to the ghosts, as :meth:`internal_force` does; nothing to do in serial."""
+        if self.mesh.comm.size == 1:
+            return f
+        b = self.f_vec.array.reshape(-1, 2)
+        b[:] = f[self.dof_to_geo]
+        self.f_vec.scatter_reverse(la.InsertMode.add)
+        self.f_vec.scatter_forward()
+        K.to_geometry(b, self.dof_to_geo, f)
+        return f

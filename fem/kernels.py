@@ -127,19 +127,47 @@ def inspect_cells(x, cells, alive, sign0, mat_id, mats, ell, area, out_bad):
 
 @njit(cache=True)
 def update_stress(cells, pts, par, acc):
-    """Stress update of one step on every live cell; writes the force stress ``pts.sig_force``.
+    """Stress update of one step on every live cell (:func:`update_cells` over all of them);
+    writes the force stress ``pts.sig_force`` and the sums into ``acc``, a one-element
+    :data:`ACCUMULATORS` array (:func:`store_sums`)."""
+    store_sums(acc, update_cells(0, cells.alive.shape[0], cells, pts, par, START_SUMS))
+
+
+#: the running sums of :func:`update_cells`: plastic work, viscous work, elastic energy of
+#: the live cells, elastic energy of cells dying now, internal work, released energy, dt_min
+START_SUMS = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, np.inf)
+
+
+@njit(cache=True)
+def store_sums(acc, sums):
+    """The sums of :func:`update_cells` into the :data:`ACCUMULATORS` record ``acc[0]``."""
+    a = acc[0]
+    w_pl, w_visc, e_el, e_dead, w_int, w_rel, dt_min = sums
+    a.plastic += w_pl
+    a.viscous += w_visc
+    a.elastic = e_el
+    a.elastic_dead += e_dead
+    a.internal += w_int
+    a.released += w_rel
+    a.dt_min = dt_min
+
+
+@njit(cache=True)
+def update_cells(c0, c1, cells, pts, par, sums):
+    """Stress update of one step on the live cells ``c0 ≤ c < c1``; writes their force stress
+    ``pts.sig_force`` and returns the running ``sums`` (:data:`START_SUMS`) with their terms
+    added in cell and point order (one call over all cells sums as one loop would).
 
     ``cells`` a :data:`Cells`, ``pts`` a :data:`Points`, ``par`` a :data:`STRESS_PARAMS`
-    record, ``acc`` a one-element :data:`ACCUMULATORS` array. Per quadrature point: strain
-    and spin increments from ``L`` (:func:`strain_increment`), the B-bar volumetric
-    correction, then the one material update of :mod:`cutting.laws`
-    (:func:`~cutting.laws.material_update`: rotation, failed-point law / radial return /
-    Hooke, tearing, failure now with its released energy). ``par.delete``: a cell whose mean
-    criterion (ε̄p or T) reaches ``par.critical`` (≤ 0: the material's T_crit) dies now
-    (``dead_now`` flag; its stress is zeroed, ``alive`` cleared). Tearing, point failure and
-    death act only in cells with ``cells.crit`` set (the separation model's locus).
+    record. Per quadrature point: strain and spin increments from ``L``
+    (:func:`strain_increment`), the B-bar volumetric correction, then the one material update
+    of :mod:`cutting.laws` (:func:`~cutting.laws.material_update`: rotation, failed-point law /
+    radial return / Hooke, tearing, failure now with its released energy). ``par.delete``: a
+    cell whose mean criterion (ε̄p or T) reaches ``par.critical`` (≤ 0: the material's T_crit)
+    dies now (``dead_now`` flag; its stress is zeroed, ``alive`` cleared). Tearing, point
+    failure and death act only in cells with ``cells.crit`` set (the separation model's locus).
 
-    ``acc`` receives the energies (see :data:`ACCUMULATORS`) and, in ``dt_min``, the smallest
+    The sums are the energies (see :data:`ACCUMULATORS`) and ``dt_min``, the smallest
     ``ℓ/c · (√(1+ξ²) − ξ)`` over the live cells, ξ the bulk-viscosity damping ratio
     ``b₁ + b₂² ℓ max(−θ̄, 0)/c`` (PRONTO's critical step with viscosity), so the next
     step needs no separate pass over the cells.
@@ -149,17 +177,9 @@ def update_stress(cells, pts, par, acc):
     dt = par.dt
     b1 = par.b1
     b2 = par.b2
-    nc = sig.shape[0]
     nq = sig.shape[1]
-    a = acc[0]
-    w_pl = 0.0
-    w_visc = 0.0
-    e_el = 0.0
-    e_dead = 0.0
-    w_int = 0.0
-    w_rel = 0.0
-    dt_min = np.inf
-    for c in range(nc):
+    w_pl, w_visc, e_el, e_dead, w_int, w_rel, dt_min = sums
+    for c in range(c0, c1):
         cells.dead_now[c] = False
         if not alive[c]:
             for k in range(nq * 4):
@@ -253,13 +273,7 @@ def update_stress(cells, pts, par, acc):
             sig_force[c, 4 * q + 1] = sig[c, q, 3]
             sig_force[c, 4 * q + 2] = sig[c, q, 3]
             sig_force[c, 4 * q + 3] = sig[c, q, 1] - shift + sv
-    a.plastic += w_pl
-    a.viscous += w_visc
-    a.elastic = e_el
-    a.elastic_dead += e_dead
-    a.internal += w_int
-    a.released += w_rel
-    a.dt_min = dt_min
+    return (w_pl, w_visc, e_el, e_dead, w_int, w_rel, dt_min)
 
 
 @njit(cache=True)

@@ -6,9 +6,12 @@ Discretisation (plane strain, per unit width):
   bilinear map) is moved every step, ``x ← x + Δt v`` — geometry nodes and ``V`` dofs are
   numbered differently, so a map between them is built once (:attr:`dof_to_geo`);
 - Cauchy stress in a quadrature space (2×2 Gauss, ``basix.ufl.quadrature_element``); the
-  internal force ``f_a = ∫ σ̃ : ∇w_a dv`` is ONE form compiled once (FFCx) and assembled every
-  step with the quadrature stress passed straight in as the packed coefficient;
-- the velocity gradient and ``det J`` at the quadrature points through one ``fem.Expression``;
+  internal force ``f_a = ∫ σ̃ : ∇w_a dv`` is ONE form compiled once (FFCx), the reference;
+- the step's force: ``fused=True`` (default) one numba pass over the cells, velocity gradient
+  → stress update → force from the geometry directly (:mod:`fem.fused`, equal to the reference
+  to round-off, tests/fem/test_fused_force.py); ``fused=False`` the dolfinx path: the velocity
+  gradient and ``det J`` through one ``fem.Expression``, the form assembled with the quadrature
+  stress passed straight in as its packed coefficient (:attr:`fused` may be switched any time);
 - the mean-dilatation (B-bar) stress update of :mod:`fem.kernels` with the pointwise laws of
   :mod:`cutting.laws` (Jaumann/Hughes–Winget rotation, radial return, tearing);
 - row-sum lumped mass ``m_a = Σ_e ∫_e ρ0 N_a dA`` on the reference configuration (> 0 for Q1);
@@ -28,18 +31,19 @@ from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
 import dolfinx
 
 from cutting.laws import M_C, M_RHO
-from cutting.results import ENERGY_TERMS, balance_error
 
 from . import contact as C
+from . import fused as F
 from . import kernels as K
 from .contact import Contact
 from .effects import TABLE
 from .forms import QUADRATURE_DEGREE, ForceForms  # noqa: F401  (re-exported)
+from .readout import Readout
 from .records import Distortion, Energies
 from .timestep import combine_steps, contact_step
 
 
-class ExplicitModel:
+class ExplicitModel(Readout):
     """The explicit dynamics of one dolfinx quad mesh (state in geometry-node numbering).
 
     State arrays (``nn`` local geometry nodes, ``nc`` local cells, ``nq`` = 4 points):
@@ -52,13 +56,17 @@ class ExplicitModel:
     empty), fill the stress-update switches :attr:`par`, name :attr:`kernels`, add their
     phases and make up :meth:`state_dict`. ``friction``: the Coulomb μ, used with the friction
     effect; ``cfl``: the Courant factor; ``bbar``: the mean-dilatation formulation;
-    ``criterion_cells`` (nc,) bool: where the failure criterion may act (None: everywhere).
+    ``criterion_cells`` (nc,) bool: where the failure criterion may act (None: everywhere);
+    ``fused``: the step's internal force by the fused pass, else by the dolfinx form;
+    ``threads``: the fused pass's numba threads (same result on any number; 1 by default: on
+    the shared 2-core machine of issue 12 two threads cost more than they saved).
     """
 
     def __init__(self, msh, cell_material, materials, effects: dict | None = None, *,
                  cfl: float = 0.5, bbar: bool = True, friction: float = 0.0,
-                 criterion_cells=None):
+                 criterion_cells=None, fused: bool = True, threads: int = 1):
         self.mesh = msh
+        self.fused = bool(fused)
         self.effects = {k: dict(v) for k, v in ({"plasticity": {}} if effects is None
                                                  else effects).items()}
         self.cfl = float(cfl)
@@ -82,9 +90,15 @@ class ExplicitModel:
         self.V, self.nq, self.wq, self.L = f.V, f.nq, f.wq, f.L
         self.dof_to_geo, self.owned_geo, self.f_form = f.dof_to_geo, f.owned_geo, f.f_form
         self.sig_force = f.sig_force  # the stress the form integrates (B-bar shifted)
+        self.qpoints = f.points  # (nq, 2) the quadrature points on [0, 1]² (the fused pass's)
+        self.x_half = np.zeros((self.nn, 2))  # mid-step geometry (fused: L is taken there)
+        self._fe, self._chunk_sums = F.buffers(self.nc)  # the fused pass's work arrays
+        self._gather = F.node_cells(self.cells, self.nc_owned, self.nn)
+        self.threads = int(threads)
 
         # -- state: allocated from the effect table (fem.effects) ------------------------------
-        self.par = K.record(K.STRESS_PARAMS)   # stress-update switches, set by the rows
+        self._pars = K.record(K.STRESS_PARAMS, 1)  # (an array: the fused pass's threads read it)
+        self.par = self._pars[0]   # stress-update switches, set by the rows (a view of _pars)
         self.par.bbar = self.bbar
         self.mu = 0.0
         self.mass_factor = 1.0
@@ -216,6 +230,27 @@ class ExplicitModel:
         """Assemble ``f_int`` (the one compiled form) into geometry numbering."""
         return self.forms.internal_force(self.f_int)
 
+    def _mid_step(self) -> None:
+        """At ``x^{n+½}``: the reference evaluates ``L`` now, the fused pass keeps the geometry."""
+        if self.fused:
+            F.keep_geometry(self.x, self.x_half)
+        else:
+            self.eval_velocity_gradient()
+
+    def stress_and_force(self, dt: float) -> np.ndarray:
+        """Stress update and ``f_int``: :func:`fem.fused.fused_pass` (``L`` on :attr:`x_half`,
+        force on ``x``), or (not :attr:`fused`) :meth:`update_stress` then :meth:`internal_force`
+        (``L`` from :meth:`_mid_step`)."""
+        if not self.fused:
+            self.update_stress(dt)
+            return self.internal_force()
+        self.par.dt = dt
+        F.use_threads(self.threads)
+        F.fused_pass(self.x, self.x_half, self.v, self.cells, self.qpoints, self.nc_owned,
+                     self.cells_rec, self.points, self._pars, self.acc, self._fe,
+                     self._chunk_sums, *self._gather, self.f_int)
+        return self.forms.complete(self.f_int)
+
     def contact_forces(self, dt: float) -> tuple[float, float]:
         """Contact forces into ``f_c`` (:func:`fem.contact.contact_forces`)."""
         return C.contact_forces(self.contact, self.x, self.v, self.mu, dt, self.ft, self.f_c,
@@ -240,9 +275,8 @@ class ExplicitModel:
         ke0 = 0.5 * float(np.sum(self.mass[own] * np.sum(self.v[own] ** 2, axis=1)))
         self.energy.initial_kinetic = float(self.comm.allreduce(ke0, op=MPI.SUM))
         self.energy.kinetic = self.energy.initial_kinetic
-        self.eval_velocity_gradient()
-        self.update_stress(0.0)
-        self.internal_force()
+        self._mid_step()
+        self.stress_and_force(0.0)
         self.contact_forces(0.0)
         for hook in self._force_hooks:
             hook(self, 0.0)
@@ -278,7 +312,7 @@ class ExplicitModel:
         # increment gives a skew L there), then on to x^{n+1}
         K.advance(self.v, self.a, self.f_int, self.f_c, self.mass, self.free, dt_mid,
                   0.5 * dt, self.x, self._ke)
-        self.eval_velocity_gradient()
+        self._mid_step()
         K.drift(self.x, self.v, 0.5 * dt)
         # the energies are reported at t_n, the time at which the product-form kinetic
         # energy and the stress of the previous step both belong
@@ -296,10 +330,9 @@ class ExplicitModel:
         if bad >= 0:
             self.distortion = Distortion.of_record(self._bad[0], self.step_count, self.time)
             return False
-        self.update_stress(dt)
+        self.stress_and_force(dt)
         if self.dead_now.any():
             self._remove_dead()
-        self.internal_force()
         w_fr, e_pen = self.contact_forces(dt)
         for hook in self._force_hooks:  # further nodal forces of the effect table's rows
             hook(self, dt)
@@ -351,44 +384,3 @@ class ExplicitModel:
         """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""
         c = self.cells
         return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])
-
-    # -- read-out and checkpoint (for the run driver, cutting.driver) ------------------------
-    def energies(self) -> dict:
-        """Energy terms [J/m] of the result format at :attr:`energy_time`: the model's own
-        bookkeeping (:meth:`Energies.as_row`) plus what the effect table's rows book, and the
-        balance error; then the parts of 'other' (contact ``penalty`` energy, ``mass_lost``,
-        ``released`` by failing points) and the ``internal_work`` of the stress (summary only)."""
-        out = self.energy.as_row()
-        for k, v in self.table.energies(self, ("external_work", *ENERGY_TERMS)).items():
-            out[k] += v
-        out["balance_error"] = balance_error(out["external_work"], out)
-        e = self.energy
-        out.update(penalty=e.penalty, mass_lost=e.mass_lost, released=e.released,
-                   internal_work=e.internal_work)
-        return out
-
-    def state_dict(self) -> dict:
-        """What a resumed run needs on a model freshly built from the same scene: the table's
-        checkpoint arrays, accumulators, energies, time, steps, previous step, external power
-        and the energies pending for t_{n+1}."""
-        d = {name: np.array(getattr(self, name)) for name in self.table.checkpoint()}
-        d["acc"] = np.array(self.acc)
-        d.update({f"energy_{k}": v for k, v in vars(self.energy).items()})
-        d.update(time=self.time, step_count=self.step_count, dt_prev=self.dt_prev,
-                 energy_time=self.energy_time, power=self._power,
-                 pending=np.array(self._pending))
-        return d
-
-    def load_state(self, d) -> None:
-        """Restore :meth:`state_dict` in place (``x`` and ``sig_force`` are views of dolfinx
-        arrays); then the contact candidates follow the live cells."""
-        for name in self.table.checkpoint():
-            getattr(self, name)[...] = d[name]
-        self.acc[...] = d["acc"]
-        for k in vars(self.energy):
-            setattr(self.energy, k, float(d[f"energy_{k}"]))
-        self.time, self.dt_prev = float(d["time"]), float(d["dt_prev"])
-        self.step_count = int(d["step_count"])
-        self.energy_time, self._power = float(d["energy_time"]), float(d["power"])
-        self._pending = tuple(float(p) for p in d["pending"])
-        self.refresh_contact()

@@ -78,8 +78,10 @@ def _tool_loop(model, tool_cells) -> np.ndarray:
     return np.array(loop, dtype=np.int64)
 
 
-def build(scene):
-    """The FE model of ``scene`` with its boundary conditions and contact: (model, info)."""
+def build(scene, *, fused: bool = True):
+    """The FE model of ``scene`` with its boundary conditions and contact: (model, info);
+    ``fused``: the step's internal force by the fused pass (else by the dolfinx form,
+    :class:`fem.model.ExplicitModel`)."""
     fx = scene.effects_for("fem")
     notes = []
     bundle = fmesh.scene_mesh(scene)
@@ -97,7 +99,7 @@ def build(scene):
     if crit is not None:
         crit &= body == fmesh.WORKPIECE
     model = ExplicitModel(msh, mat_id, rows, fx, cfl=scene.fem.cfl,
-                          friction=scene.process.friction, criterion_cells=crit)
+                          friction=scene.process.friction, criterion_cells=crit, fused=fused)
     V = scene.process.cutting_speed
     work_cells = np.flatnonzero(body == fmesh.WORKPIECE)
     work_nodes = model.nodes_of_cells(work_cells)
