@@ -7,10 +7,13 @@ Modules:
 
 - :mod:`fem.kernels` — the numba phases of a step (stress update with the laws of
   :mod:`cutting.laws`, distortion check, CFL step, contact, central differences); no dolfinx;
+- :mod:`fem.fused` — the step's fused pass over the cells (velocity gradient → stress update →
+  internal force from the geometry directly; numba, no dolfinx);
 - :mod:`fem.mesh` — gmsh meshes of the scene (graded zones shared with SPH, tagged boundaries),
   converted with ``dolfinx.io.gmsh``;
-- :mod:`fem.model` — :class:`~fem.model.ExplicitModel`: spaces, the one compiled force form,
-  the velocity-gradient ``fem.Expression``, state and :meth:`~fem.model.ExplicitModel.step`;
+- :mod:`fem.model` — :class:`~fem.model.ExplicitModel`: spaces, the one compiled force form
+  and the velocity-gradient ``fem.Expression`` (:mod:`fem.forms`, the reference path), state
+  and :meth:`~fem.model.ExplicitModel.step`;
 - :mod:`fem.run` — ``run(scene, out, *, resume=False, progress=True)``, the engine entry point
   used by ``cutbench run SCENE --method fem``.
 

@@ -10,23 +10,26 @@ on the reference square [0, 1]², nodes in dolfinx order ``(0,0), (1,0), (0,1), 
 - ``N_a(s, t)`` = ``(1−s)(1−t), s(1−t), (1−s)t, st``; ``J = Σ_a x_a ⊗ ∇_ξ N_a`` at ``ξ_q``;
   ``∇N_a = J⁻ᵀ ∇_ξ N_a``;
 - ``L = Σ_a v_a ⊗ ∇N_a`` and ``det J`` on the mid-step geometry ``x^{n+½}``
-  (:func:`velocity_gradient`, written to ``L`` (nc, nq, 5) as the Expression writes it);
-- the stress update of the cell, :func:`fem.kernels.update_cell` — the very function the
-  dolfinx path runs over the cells (mean-dilatation B-bar strain, the ``cutting.laws``
+  (:func:`gradient_cells`, written to ``L`` (nc, nq, 5) as the Expression writes it);
+- the stress update of the cells, :func:`fem.kernels.update_cells` — the very function the
+  dolfinx path runs over all cells (mean-dilatation B-bar strain, the ``cutting.laws``
   material update, deletion, bulk viscosity, ``σ̃`` into ``sig_force``);
 - ``f_a = Σ_q w_q |det J| σ̃_q ∇N_a`` on the end-of-step geometry ``x^{n+1}``
-  (:func:`internal_force`; ``σ̃`` the (2, 2) tensor ``[σ̃xx σ̃xy; σ̃yx σ̃yy]`` of
+  (:func:`force_cells`; ``σ̃`` the (2, 2) tensor ``[σ̃xx σ̃xy; σ̃yx σ̃yy]`` of
   ``sig_force``), which is ``∫ σ̃ : ∇w_a dv`` of the form with the same quadrature rule,
-  scattered straight into the geometry-numbered nodal force.
+  gathered into the geometry-numbered nodal force.
 
-Layout: the cells go in chunks of :data:`CHUNK` consecutive cells (numba threads share the
-chunks, ``prange``); per chunk the three phases run back to back while its data is in cache,
-each cell's force ``fe`` (nc, 4, 2) is kept, and the chunk's energy sums go to a row of
-``chunk_sums``. Then the sums are added in chunk order and each node gathers its cells' forces
-in cell order (:func:`node_cells`) — no two threads write the same entry, and the result is
-the same, bit for bit, on any number of threads. Dead cells get no gradient and a zero force
+Layout: the cells go in chunks of :data:`CHUNK` consecutive cells (:func:`chunk`; with
+threads, numba's share the chunks: :func:`fused_pass_threads`); per chunk the three phases run
+back to back while its data is in cache, each cell's force ``fe`` (nc, 4, 2) is kept, and the
+chunk's energy sums go to a row of ``chunk_sums``. Then the sums are added in chunk order and
+each node gathers its cells' forces in cell order (:func:`node_cells`, :func:`gather_nodes`):
+no two threads write the same entry, and the result is the same, bit for bit, on any number
+of threads. (A call per cell instead of per chunk costs ~0.2 µs a cell in numba's reference
+counting of the arrays it is handed; a chunk amortises it.) Threads: ``threads`` of
+:class:`fem.model.ExplicitModel` (1 by default). Dead cells get no gradient and a zero force
 (their ``sig_force`` is zero, as the assembled form integrates it). Only the owned cells
-``c < n_force`` add force; in parallel the caller completes the ghost nodes
+``c < n_force`` add force; in parallel (MPI) the caller completes the ghost nodes
 (:meth:`fem.forms.ForceForms.complete`).
 Tests: ``tests/fem/test_fused_force.py`` (equal to the assembled form and the Expression).
 """
@@ -41,6 +44,8 @@ from .kernels import START_SUMS, store_sums, update_cells
 
 #: cells per chunk of the fused pass (the unit of work of a thread)
 CHUNK = 64
+
+
 def use_threads(n: int) -> None:
     """Run numba's parallel regions on ``n`` threads from now on (a no-op when they do)."""
     if numba.get_num_threads() != n:
@@ -144,11 +149,12 @@ def force_cells(c0, c1, x, cn, pts, wq, alive, sf, fe):
         fe[c, 3, 1] = f3y
 
 
-@njit(cache=True, parallel=True)
-def gather(ptr, ent, fe, f):
-    """``f[n] = Σ fe[c, a]`` over node ``n``'s corners (:func:`node_cells`), in cell order."""
+@njit(cache=True)
+def gather_nodes(n0, n1, ptr, ent, fe, f):
+    """``f[n] = Σ fe[c, a]`` over node ``n``'s corners (:func:`node_cells`), in cell order,
+    for the nodes ``n0 ≤ n < n1``."""
     fe2 = fe.reshape(-1, 2)
-    for n in prange(ptr.shape[0] - 1):
+    for n in range(n0, n1):
         fx = 0.0
         fy = 0.0
         for k in range(ptr[n], ptr[n + 1]):
@@ -168,7 +174,7 @@ def velocity_gradient(xg, v, cn, pts, alive, L):
 def internal_force(x, cn, pts, wq, n_force, alive, sf, fe, ptr, ent, f):
     """``f`` (nn, 2) ← the internal force of the live cells among the first ``n_force``."""
     force_cells(0, n_force, x, cn, pts, wq, alive, sf, fe)
-    gather(ptr, ent, fe, f)
+    gather_nodes(0, f.shape[0], ptr, ent, fe, f)
 
 
 @njit(cache=True)
@@ -179,30 +185,28 @@ def keep_geometry(x, xh):
         xh[i, 1] = x[i, 1]
 
 
-@njit(cache=True, parallel=True)
-def fused_pass(x, xh, v, cn, qp, n_force, cells, pts, pars, acc, fe, chunk_sums, ptr, ent, f):
-    """One pass over the cells, chunk by chunk: :func:`gradient_cells` on the mid-step
-    geometry ``xh`` (nn, 2), :func:`fem.kernels.update_cells` with ``par.dt`` and
-    :func:`force_cells` (the first ``n_force`` cells) on the end-of-step geometry ``x``; then
-    the energy sums into ``acc`` in chunk order and the nodal force ``f`` by :func:`gather`.
-    ``cells``/``pts``/``acc`` as for :func:`fem.kernels.update_stress`, ``pars`` a one-element
-    array of its ``par`` record; it reproduces that function's results (state, ``sig_force``,
-    ``acc``, ``L``); ``fe``, ``chunk_sums`` from
-    :func:`buffers`, ``ptr``, ``ent`` from :func:`node_cells`."""
-    nc = cn.shape[0]
-    for k in prange(chunk_sums.shape[0]):
-        c0 = k * CHUNK
-        c1 = min(c0 + CHUNK, nc)
-        gradient_cells(c0, c1, xh, v, cn, qp, cells.alive, cells.L)
-        s0, s1, s2, s3, s4, s5, s6 = update_cells(c0, c1, cells, pts, pars[0], START_SUMS)
-        chunk_sums[k, 0] = s0
-        chunk_sums[k, 1] = s1
-        chunk_sums[k, 2] = s2
-        chunk_sums[k, 3] = s3
-        chunk_sums[k, 4] = s4
-        chunk_sums[k, 5] = s5
-        chunk_sums[k, 6] = s6
-        force_cells(c0, min(c1, n_force), x, cn, qp, cells.wq, cells.alive, pts.sig_force, fe)
+@njit(cache=True)
+def chunk(k, x, xh, v, cn, qp, n_force, cells, pts, par, fe, chunk_sums):
+    """Chunk ``k`` of the pass: :func:`gradient_cells` on the mid-step geometry ``xh`` (nn, 2),
+    :func:`fem.kernels.update_cells` with ``par.dt`` (its sums into ``chunk_sums[k]``) and
+    :func:`force_cells` (cells among the first ``n_force``) on the end-of-step geometry ``x``."""
+    c0 = k * CHUNK
+    c1 = min(c0 + CHUNK, cn.shape[0])
+    gradient_cells(c0, c1, xh, v, cn, qp, cells.alive, cells.L)
+    s0, s1, s2, s3, s4, s5, s6 = update_cells(c0, c1, cells, pts, par, START_SUMS)
+    chunk_sums[k, 0] = s0
+    chunk_sums[k, 1] = s1
+    chunk_sums[k, 2] = s2
+    chunk_sums[k, 3] = s3
+    chunk_sums[k, 4] = s4
+    chunk_sums[k, 5] = s5
+    chunk_sums[k, 6] = s6
+    force_cells(c0, min(c1, n_force), x, cn, qp, cells.wq, cells.alive, pts.sig_force, fe)
+
+
+@njit(cache=True)
+def add_chunk_sums(chunk_sums, acc):
+    """The chunks' sums, in chunk order, into ``acc`` (:func:`fem.kernels.store_sums`)."""
     t0, t1, t2, t3, t4, t5, t6 = START_SUMS
     for k in range(chunk_sums.shape[0]):
         t0 += chunk_sums[k, 0]
@@ -213,4 +217,31 @@ def fused_pass(x, xh, v, cn, qp, n_force, cells, pts, pars, acc, fe, chunk_sums,
         t5 += chunk_sums[k, 5]
         t6 = min(t6, chunk_sums[k, 6])
     store_sums(acc, (t0, t1, t2, t3, t4, t5, t6))
-    gather(ptr, ent, fe, f)
+
+
+@njit(cache=True)
+def fused_pass(x, xh, v, cn, qp, n_force, cells, pts, pars, acc, fe, chunk_sums, ptr, ent, f):
+    """One pass over the cells, chunk by chunk (:func:`chunk`), then the energy sums into
+    ``acc`` in chunk order and the nodal force ``f`` (:func:`gather_nodes`). ``cells``/``pts``/
+    ``acc`` as for :func:`fem.kernels.update_stress`, ``pars`` a one-element array of its
+    ``par`` record: it reproduces that function's results (state, ``sig_force``, ``acc``,
+    ``L``); ``fe``, ``chunk_sums`` from :func:`buffers`, ``ptr``, ``ent`` from
+    :func:`node_cells`. Serial: no numba threads (see :func:`fused_pass_threads`)."""
+    for k in range(chunk_sums.shape[0]):
+        chunk(k, x, xh, v, cn, qp, n_force, cells, pts, pars[0], fe, chunk_sums)
+    add_chunk_sums(chunk_sums, acc)
+    gather_nodes(0, f.shape[0], ptr, ent, fe, f)
+
+
+@njit(cache=True, parallel=True)
+def fused_pass_threads(x, xh, v, cn, qp, n_force, cells, pts, pars, acc, fe, chunk_sums, ptr,
+                       ent, f):
+    """:func:`fused_pass` with the chunks, then the nodes (in blocks of ``64 CHUNK``), shared
+    by numba's threads (``prange``): the same result, bit for bit."""
+    for k in prange(chunk_sums.shape[0]):
+        chunk(k, x, xh, v, cn, qp, n_force, cells, pts, pars[0], fe, chunk_sums)
+    add_chunk_sums(chunk_sums, acc)
+    nn = f.shape[0]
+    nb = 64 * CHUNK
+    for b in prange((nn + nb - 1) // nb):
+        gather_nodes(b * nb, min(nn, (b + 1) * nb), ptr, ent, fe, f)

@@ -6,7 +6,7 @@ per cell, ``nn`` geometry nodes):
 - ``x`` (nn, 3) node coordinates [m] (dolfinx geometry layout), ``cells`` (nc, 4) geometry
   nodes of each quadrilateral in dolfinx order ``(0,0), (1,0), (0,1), (1,1)``;
 - ``L`` (nc, nq, 5): velocity gradient ``(Lxx, Lxy, Lyx, Lyy)`` [1/s] and ``det J`` at each
-  quadrature point, as evaluated by the ``fem.Expression``;
+  quadrature point, as evaluated by the ``fem.Expression`` or :func:`fem.fused.gradient_cells`;
 - ``sig`` (nc, nq, 4) Cauchy stress ``(σxx, σyy, σzz, σxy)`` [Pa]; ``eqps``, ``T`` (nc, nq);
 - ``sig_force`` (nc, nq*4): the stress the internal-force form integrates, laid out as the
   (2, 2) quadrature coefficient ``[σ̃xx, σ̃xy, σ̃yx, σ̃yy]``.

@@ -239,16 +239,19 @@ class ExplicitModel(Readout):
 
     def stress_and_force(self, dt: float) -> np.ndarray:
         """Stress update and ``f_int``: :func:`fem.fused.fused_pass` (``L`` on :attr:`x_half`,
-        force on ``x``), or (not :attr:`fused`) :meth:`update_stress` then :meth:`internal_force`
-        (``L`` from :meth:`_mid_step`)."""
+        force on ``x``; :func:`~fem.fused.fused_pass_threads` when ``threads`` > 1), or (not
+        :attr:`fused`) :meth:`update_stress` then :meth:`internal_force` (``L`` from
+        :meth:`_mid_step`)."""
         if not self.fused:
             self.update_stress(dt)
             return self.internal_force()
         self.par.dt = dt
-        F.use_threads(self.threads)
-        F.fused_pass(self.x, self.x_half, self.v, self.cells, self.qpoints, self.nc_owned,
-                     self.cells_rec, self.points, self._pars, self.acc, self._fe,
-                     self._chunk_sums, *self._gather, self.f_int)
+        fn = F.fused_pass if self.threads == 1 else F.fused_pass_threads
+        if self.threads > 1:
+            F.use_threads(self.threads)
+        fn(self.x, self.x_half, self.v, self.cells, self.qpoints, self.nc_owned, self.cells_rec,
+           self.points, self._pars, self.acc, self._fe, self._chunk_sums, *self._gather,
+           self.f_int)
         return self.forms.complete(self.f_int)
 
     def contact_forces(self, dt: float) -> tuple[float, float]:
@@ -317,7 +320,8 @@ class ExplicitModel(Readout):
         # the energies are reported at t_n, the time at which the product-form kinetic
         # energy and the stress of the previous step both belong
         e = self.energy
-        e.kinetic = float(self.comm.allreduce(self._ke[0], op=MPI.SUM))
+        ke = self._ke[0]  # (a serial allreduce costs ~20 µs, 1 % of a step at 5k cells)
+        e.kinetic = float(self.comm.allreduce(ke, op=MPI.SUM) if self.comm.size > 1 else ke)
         a = self.acc[0]
         e.plastic, e.viscous, e.elastic = float(a.plastic), float(a.viscous), float(a.elastic)
         e.internal_work, e.released = float(a.internal), float(a.released)

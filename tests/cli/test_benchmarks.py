@@ -47,6 +47,11 @@ def test_sph_and_rings_json_at_tiny_sizes():
 
 @pytest.mark.fem
 def test_fem_json_at_a_tiny_size():
-    r = _bench("fem", "--resolutions", "2", "--steps", "5", "--json")
-    assert r["benchmark"] == "fem" and [x["resolution"] for x in r["rows"]] == [2]
-    assert r["rows"][0]["step_s"] > 0 and r["rows"][0]["cells"] > 0
+    r = _bench("fem", "--resolutions", "2", "--block", "4", "2", "--steps", "5", "--rounds", "1",
+               "--threads", "1", "--json")
+    assert r["benchmark"] == "fem" and [x["resolution"] for x in r["rows"]] == [None, 2]
+    for row in r["rows"]:
+        assert row["cells"] > 0 and row["assemble_s"] > 0
+        for path in ("fused_t1", "reference"):
+            assert row[path]["step_s"] > 0 and row[path]["ratio"] > 0
+            assert row[path]["phases"]["inspect_cpu_s"] > 0
