@@ -43,7 +43,7 @@ from numba import njit, prange
 from .kernels import START_SUMS, store_sums, update_cells
 
 #: cells per chunk of the fused pass (the unit of work of a thread)
-CHUNK = 64
+CHUNK = 256
 
 
 def use_threads(n: int) -> None:
@@ -121,7 +121,7 @@ def force_cells(c0, c1, x, cn, pts, wq, alive, sf, fe):
                 j10 = (1.0 - t) * (y1 - y0) + t * (y3 - y2)
                 j11 = (1.0 - s) * (y2 - y0) + s * (y3 - y1)
                 det = j00 * j11 - j01 * j10
-                w = wq[q] * abs(det) / det
+                w = wq[q] if det > 0.0 else -wq[q]  # w_q |det J| / det J
                 sxx = sf[c, 4 * q]
                 sxy = sf[c, 4 * q + 1]
                 syx = sf[c, 4 * q + 2]
@@ -236,12 +236,12 @@ def fused_pass(x, xh, v, cn, qp, n_force, cells, pts, pars, acc, fe, chunk_sums,
 @njit(cache=True, parallel=True)
 def fused_pass_threads(x, xh, v, cn, qp, n_force, cells, pts, pars, acc, fe, chunk_sums, ptr,
                        ent, f):
-    """:func:`fused_pass` with the chunks, then the nodes (in blocks of ``64 CHUNK``), shared
+    """:func:`fused_pass` with the chunks, then the nodes (in blocks of ``4 CHUNK``), shared
     by numba's threads (``prange``): the same result, bit for bit."""
     for k in prange(chunk_sums.shape[0]):
         chunk(k, x, xh, v, cn, qp, n_force, cells, pts, pars[0], fe, chunk_sums)
     add_chunk_sums(chunk_sums, acc)
     nn = f.shape[0]
-    nb = 64 * CHUNK
+    nb = 4 * CHUNK
     for b in prange((nn + nb - 1) // nb):
         gather_nodes(b * nb, min(nn, (b + 1) * nb), ptr, ent, fe, f)
