@@ -131,7 +131,8 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     if criterion_cells is None:
         criterion_cells = new_pts[..., 8].mean(axis=1) >= 0.5
     new = ExplicitModel(msh, body - 1, materials, model.effects, cfl=model.cfl, bbar=model.bbar,
-                        friction=model.friction, criterion_cells=criterion_cells)
+                        friction=model.friction, criterion_cells=criterion_cells,
+                        fused=model.fused)
     new.v[:] = new_nodal[:, 0:2]
     new.a[:] = new_nodal[:, 2:4]
     new.sig[:] = new_pts[..., :4]

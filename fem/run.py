@@ -78,8 +78,10 @@ def _tool_loop(model, tool_cells) -> np.ndarray:
     return np.array(loop, dtype=np.int64)
 
 
-def build(scene):
-    """The FE model of ``scene`` with its boundary conditions and contact: (model, info)."""
+def build(scene, *, fused: bool = True):
+    """The FE model of ``scene`` with its boundary conditions and contact: (model, info);
+    ``fused``: the step's internal force by the fused pass (else by the dolfinx form,
+    :class:`fem.model.ExplicitModel`)."""
     fx = scene.effects_for("fem")
     bundle = fmesh.scene_mesh(scene)
     msh = bundle.mesh
@@ -88,7 +90,7 @@ def build(scene):
     body[bundle.cell_tags.indices] = bundle.cell_tags.values
     model = ExplicitModel(msh, np.where(body == fmesh.TOOL, 1, 0), material_rows(scene), fx,
                           cfl=scene.fem.cfl, friction=scene.process.friction,
-                          criterion_cells=criterion_cells(scene, msh, body))
+                          criterion_cells=criterion_cells(scene, msh, body), fused=fused)
     V = scene.process.cutting_speed
     model.v[model.nodes_of_cells(np.flatnonzero(body == fmesh.WORKPIECE)), 0] = V
     ft = bundle.facet_tags
