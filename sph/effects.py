@@ -67,8 +67,8 @@ def _smooth(sim, dt):
     if dt == 0.0:
         return
     nl = sim.nl
-    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig, sim._dsig, sim.S,
-                           nl.nbr, nl.nn, sim.cs_coef / math.sqrt(sim.mass_factor), sim.cs_coef,
+    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.sig, sim._dsig, sim.S,
+                           nl.pj, nl.pn, nl.pW, sim.cs_coef / math.sqrt(sim.mass_factor), sim.cs_coef,
                            sim.failed, sim.mat_id, sim.mats, sim._v2, sim._sig2, sim.cs_w,
                            sim.other_w)
     sim.v, sim._v2 = sim._v2, sim.v

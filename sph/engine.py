@@ -168,7 +168,9 @@ class Simulation:
         self.threads = int(threads) if threads else auto_threads(n)
         numba.set_num_threads(self.threads)
         # neighbours, time step
-        self.nl = NeighbourList(n, skin=skin_factor * float(self.h.min()))
+        # W of the pairs is kept when a pass reads it: Shepard sums / smoothing, artificial stress
+        self.nl = NeighbourList(n, skin=skin_factor * float(self.h.min()),
+                                kernel_values=self.S is not None or self.R is not None)
         self._hc = np.unique(np.column_stack([self.h, self.c]), axis=0)
         self._chunks = np.zeros((max(4 * numba.get_num_threads(), 1), 2))
         self.t = 0.0
@@ -190,7 +192,7 @@ class Simulation:
         nl = self.nl
         np.divide(self.mass, self.rho, out=self.vol)
         ph.velocity_gradient(self.x, self.v, self.vol, self.h, nl.nbr, nl.nn, self.L, self.C,
-                             self.S)
+                             self.S, nl.pj, nl.pn, nl.pF, nl.pW)
         ph.update_stress(self.L, 0.0 if first else dt, self.rho, self.mass, self.sig,
                          self.mat_id, self.mats, self.eqps, self.wp, self.failed, self.deq,
                          self._dsig)
@@ -199,7 +201,7 @@ class Simulation:
                 hook(self, 0.0 if first else dt)
         ph.stress_matrix(self.sig, self.rho, self.C, self.A, self.R, self.as_eps)
         ph.internal_force(self.x, self.v, self.vol, self.mass, self.rho, self.h, self.c0,
-                          self.A, nl.nbr, nl.nn, self.force, self.av, self.visc_w, self.R,
+                          self.A, nl.pj, nl.pn, nl.pF, nl.pW, self.force, self.av, self.visc_w, self.R,
                           self.as_n, 1.0 / self.h_over_dx, self.other_w, dt)
         dtc = 0.0 if first else dt  # work and slip of the step: none before the first
         for phase in ("contact", "forces"):

@@ -13,6 +13,10 @@ Pairs of the same body go to ``nbr`` (the SPH kernel sums), pairs of different b
 fixed capacity; the true counts are returned in ``nn`` / ``xnn`` and the driver re-allocates and
 redoes the search when a count exceeds the capacity (the overflow flag is ``nn.max() > cap``).
 Nothing is allocated inside the compiled loops.
+
+The list also owns the buffers of the step's *pair geometry* (``pj``, ``pn``, ``pF``, ``pW``, the
+capacity of ``nbr``): :func:`sph.physics.velocity_gradient` fills them once a step with the pairs
+inside the support and their kernel values, which the later pair passes of the step read.
 """
 
 from __future__ import annotations
@@ -73,9 +77,11 @@ def find_pairs(x, h, body, skin, cs, x0, y0, nx, ny, hmax, cell_start, cell_part
 class NeighbourList:
     """Owner of the cell grid and the neighbour buffers; :meth:`build` handles overflow."""
 
-    def __init__(self, n, *, cap=32, xcap=8, skin):
+    def __init__(self, n, *, cap=32, xcap=8, skin, kernel_values=True):
         self.skin = float(skin)
-        self.nbr = np.zeros((n, cap), dtype=np.int32)
+        self.kernel_values = bool(kernel_values)  # whether pW (W of the pairs) is kept
+        self.pn = np.zeros(n, dtype=np.int32)
+        self._alloc_same(n, cap)
         self.nn = np.zeros(n, dtype=np.int32)
         self.xnbr = np.zeros((n, xcap), dtype=np.int32)
         self.xnn = np.zeros(n, dtype=np.int32)
@@ -84,6 +90,13 @@ class NeighbourList:
         self._cells = 0
         self.builds = 0
         self.reallocations = 0
+
+    def _alloc_same(self, n, cap):
+        """The same-body list and its pair-geometry buffers, of capacity ``cap``."""
+        self.nbr = np.zeros((n, cap), dtype=np.int32)
+        self.pj = np.zeros((n, cap), dtype=np.int32)
+        self.pF = np.zeros((n, cap), dtype=np.float64)
+        self.pW = np.zeros((n, cap), dtype=np.float64) if self.kernel_values else None
 
     def build(self, x, h, body):
         """(Re)build both lists at positions ``x``; grows the buffers until nothing overflows."""
@@ -114,7 +127,7 @@ class NeighbourList:
                 break
             self.reallocations += 1  # overflow: grow the buffers and redo the search
             if m > self.nbr.shape[1]:
-                self.nbr = np.zeros((n, int(math.ceil(1.25 * m)) + 2), dtype=np.int32)
+                self._alloc_same(n, int(math.ceil(1.25 * m)) + 2)
             if mx > self.xnbr.shape[1]:
                 self.xnbr = np.zeros((n, int(math.ceil(1.25 * mx)) + 2), dtype=np.int32)
         self.builds += 1
@@ -122,7 +135,8 @@ class NeighbourList:
 
     def nbytes(self):
         return (self.nbr.nbytes + self.nn.nbytes + self.xnbr.nbytes + self.xnn.nbytes
-                + self.cell_id.nbytes + self.cell_part.nbytes)
+                + self.cell_id.nbytes + self.cell_part.nbytes + self.pj.nbytes + self.pn.nbytes
+                + self.pF.nbytes + (self.pW.nbytes if self.pW is not None else 0))
 
 
 @njit(cache=True)

@@ -73,14 +73,35 @@ def elastic_energy(sig, mat_id, mats, vol):
 
 
 @njit(cache=True, parallel=True)
-def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
+def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW):
     """Velocity gradient L (n, 4) = (Lxx, Lxy, Lyx, Lyy); optional correction C (n, 4) and
-    Shepard sums S (n,) (None when their effect is off)."""
+    Shepard sums S (n,) (None when their effect is off).
+
+    Also the step's pair geometry, for the later pair passes of the step (the positions do not
+    change until the next drift): ``pj[i, :pn[i]]`` the neighbours of ``nbr`` inside the
+    support ``r < 2 h_ij`` (list order kept), ``pF`` their ``F = grad_factor(r, h_ij)`` and
+    ``pW`` (None when no pass reads it) their ``W(r, h_ij)`` — the very values the later passes
+    computed themselves before, so their sums are bit for bit the same."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
         hi = h[i]
+        cnt = 0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r = math.sqrt(ex * ex + ey * ey)
+            hij = 0.5 * (hi + h[j])
+            if r >= 2.0 * hij:
+                continue
+            pj[i, cnt] = j
+            pF[i, cnt] = grad_factor(r, hij)
+            if pW is not None:
+                pW[i, cnt] = w_cubic(r, hij)
+            cnt += 1
+        pn[i] = cnt
         c00 = 1.0
         c01 = 0.0
         c10 = 0.0
@@ -90,15 +111,11 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
             b01 = 0.0
             b10 = 0.0
             b11 = 0.0
-            for k in range(nn[i]):
-                j = nbr[i, k]
+            for k in range(cnt):
+                j = pj[i, k]
                 ex = xi - x[j, 0]
                 ey = yi - x[j, 1]
-                r = math.sqrt(ex * ex + ey * ey)
-                hij = 0.5 * (hi + h[j])
-                if r >= 2.0 * hij:
-                    continue
-                F = grad_factor(r, hij)
+                F = pF[i, k]
                 Vj = vol[j]
                 b00 -= Vj * ex * F * ex
                 b01 -= Vj * ex * F * ey
@@ -121,17 +138,11 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
         s = 0.0
         vix = v[i, 0]
         viy = v[i, 1]
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            ex = xi - x[j, 0]
-            ey = yi - x[j, 1]
-            r = math.sqrt(ex * ex + ey * ey)
-            hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij:
-                continue
-            F = grad_factor(r, hij)
-            gx = F * ex
-            gy = F * ey
+        for k in range(cnt):
+            j = pj[i, k]
+            F = pF[i, k]
+            gx = F * (xi - x[j, 0])
+            gy = F * (yi - x[j, 1])
             tx = c00 * gx + c01 * gy
             ty = c10 * gx + c11 * gy
             Vj = vol[j]
@@ -142,7 +153,7 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S):
             l10 += dvy * tx
             l11 += dvy * ty
             if S is not None:
-                s += Vj * w_cubic(r, hij)
+                s += Vj * pW[i, k]
         L[i, 0] = l00
         L[i, 1] = l01
         L[i, 2] = l10
@@ -231,12 +242,13 @@ def stress_matrix(sig, rho, C, A, R, as_eps):
 
 
 @njit(cache=True, parallel=True)
-def internal_force(x, v, vol, mass, rho, h, c0, A, nbr, nn, force, av, visc_w, R, as_n,
+def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
                    as_wdp, other_w, dt):
     """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
     or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
     mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of
-    the initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w."""
+    the initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w.
+    Pairs and kernel values: the step's pair geometry of :func:`velocity_gradient`."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
@@ -253,16 +265,13 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, nbr, nn, force, av, visc_w, R
         fvy = 0.0
         fax = 0.0
         fay = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
+        for k in range(pn[i]):
+            j = pj[i, k]
             ex = xi - x[j, 0]
             ey = yi - x[j, 1]
             r2 = ex * ex + ey * ey
-            r = math.sqrt(r2)
             hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij:
-                continue
-            F = grad_factor(r, hij)
+            F = pF[i, k]
             gx = F * ex
             gy = F * ey
             VV = Vi * vol[j]
@@ -278,11 +287,11 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, nbr, nn, force, av, visc_w, R
                     fvx -= q * gx
                     fvy -= q * gy
             if R is not None:
-                if r > 0.0:
+                if r2 > 0.0:
                     rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
                           + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / r2
                     if rn != 0.0:
-                        fq = (w_cubic(r, hij) / w_cubic(as_wdp * hij, hij)) ** as_n
+                        fq = (pW[i, k] / w_cubic(as_wdp * hij, hij)) ** as_n
                         q = mass[i] * mass[j] * rn * fq
                         fax += q * gx
                         fay += q * gy

@@ -20,26 +20,22 @@ of steps; it keeps ``c``.
 
 from __future__ import annotations
 
-import math
-
 from numba import njit, prange
 
 from cutting.laws import M_G, M_LAM, elastic_energy_density
 
-from .smoothing_kernel import w_cubic
-
 
 @njit(cache=True, parallel=True)
-def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, vcoef, coef, failed,
+def conservative_smoothing(x, v, vol, minert, sig, dsig, S, pj, pn, pW, vcoef, coef, failed,
                            mat_id, mats, v_out, sig_out, visc_w, other_w):
     """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses, coefficient ``vcoef``)
     and of the stress increment of the step ``dsig`` (coefficient ``coef``) into v_out /
-    sig_out; the kinetic and elastic energy it removes go to visc_w / other_w."""
+    sig_out; the kinetic and elastic energy it removes go to visc_w / other_w. Pairs inside
+    the support and their W: the step's pair geometry (:func:`sph.physics.velocity_gradient`)."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
-        hi = h[i]
         mi = minert[i]
         Vi = vol[i]
         Si = S[i]
@@ -52,16 +48,14 @@ def conservative_smoothing(x, v, vol, minert, h, sig, dsig, S, nbr, nn, vcoef, c
         d1 = 0.0
         d2 = 0.0
         d3 = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
+        for k in range(pn[i]):
+            j = pj[i, k]
             ex = xi - x[j, 0]
             ey = yi - x[j, 1]
             r2 = ex * ex + ey * ey
-            r = math.sqrt(r2)
-            hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij or r == 0.0:
+            if r2 == 0.0:
                 continue
-            w = w_cubic(r, hij)
+            w = pW[i, k]
             Vj = vol[j]
             om = 0.5 * w * (Vj / Si + Vi / S[j])
             mj = minert[j]

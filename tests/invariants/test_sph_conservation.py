@@ -74,10 +74,11 @@ def test_conservative_smoothing_conserves_momentum():
     P0, L0 = sim.momentum()
     K0 = sim.kinetic_energy()
     nl = sim.nl
-    ph.velocity_gradient(sim.x, sim.v, sim.vol, sim.h, nl.nbr, nl.nn, sim.L, None, sim.S)
+    ph.velocity_gradient(sim.x, sim.v, sim.vol, sim.h, nl.nbr, nl.nn, sim.L, None, sim.S,
+                         nl.pj, nl.pn, nl.pF, nl.pW)
     v2 = np.zeros_like(sim.v)
-    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.h, sim.sig,
-                           np.zeros_like(sim.sig), sim.S, nl.nbr, nl.nn, 0.5, 0.5, None, sim.mat_id,
+    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.sig,
+                           np.zeros_like(sim.sig), sim.S, nl.pj, nl.pn, nl.pW, 0.5, 0.5, None, sim.mat_id,
                            sim.mats, v2, np.zeros_like(sim.sig), np.zeros(sim.n),
                            np.zeros(sim.n))
     sim.v[:] = v2

@@ -40,7 +40,7 @@ def grad(x, v, mass, rho, h, nl, corrected):
     L = np.zeros((n, 4))
     C = np.zeros((n, 4)) if corrected else None
     S = np.zeros(n)
-    ph.velocity_gradient(x, v, mass / rho, h, nl.nbr, nl.nn, L, C, S)
+    ph.velocity_gradient(x, v, mass / rho, h, nl.nbr, nl.nn, L, C, S, nl.pj, nl.pn, nl.pF, nl.pW)
     return L.reshape(n, 2, 2), S
 
 
