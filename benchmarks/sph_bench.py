@@ -6,25 +6,32 @@ Monaghan viscosity, conservative smoothing):
 * particle-steps per second at ≈ 5k, 20k, 80k and 320k particles on 1 and 2 threads, and the
   cost per particle-step relative to the 5k case (flat is the target, ± 20 %);
 * the time per step at ≈ 20k particles with each effect switched off in turn;
-* memory per particle (the simulation's arrays, and the process's peak RSS growth).
+* memory per particle (the simulation's arrays, and the process's peak RSS growth);
+* the real cutting scene (:mod:`benchmarks.sph_cutting`): the baseline at 12 and 16 across t0
+  after the first contact, a few hundred steps on 1 and 2 threads, ms per step of each phase,
+  wall and CPU time, the load average, and the thread count the engine itself chose there.
 
 Targets (issue 3): ≥ 2e6 particle-steps/s with all cutting effects on this 2-core machine.
 
 Options (``python -m benchmarks sph --help``) set the sizes, threads and timing, skip the
 effect-off table or the memory figure (``--effects-at 0``, ``--memory-at 0``); ``--json``
 prints one JSON object (``{"benchmark", "threads", "throughput": [...], "effects_off",
-"memory", "machine"}``) instead of the table.
+"memory", "cutting": [...], "load", "machine"}``) instead of the table; ``--cutting 0`` skips
+the cutting scene. The block cases fix the thread count (``sim.threads``): the engine's own
+choice is measured in the cutting rows (``auto_threads``).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 
 import numba
 
+from benchmarks.sph_cutting import measure_cutting, show_cutting
 from cutting import results
 from cutting import scene as sc
 
@@ -80,6 +87,10 @@ def parser() -> argparse.ArgumentParser:
                    help="particles of the effect-off table (0: skip it)")
     p.add_argument("--memory-at", type=int, default=320_000, metavar="N",
                    help="particles of the memory figure (0: skip it)")
+    p.add_argument("--cutting", type=int, nargs="+", default=[12, 16], metavar="RES",
+                   help="resolutions (cells across t0) of the real cutting scene (0: skip)")
+    p.add_argument("--cutting-steps", type=int, default=300, metavar="S",
+                   help="timed steps of the cutting scene per thread count")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     return p
 
@@ -89,7 +100,12 @@ def measure(args) -> dict:
     cap = numba.config.NUMBA_NUM_THREADS
     threads = sorted({min(t, cap) for t in (args.threads or range(1, min(2, cap) + 1))})
     out = {"benchmark": "sph", "threads": threads, "throughput": [], "effects_off": None,
-           "memory": None, "machine": results.environment()}
+           "memory": None, "cutting": [], "load": {"before": os.getloadavg()},
+           "machine": results.environment()}
+    res = [r for r in args.cutting if r > 0]
+    if res:
+        out["cutting"] = measure_cutting(res, threads, steps=args.cutting_steps,
+                                         block=min(50, args.cutting_steps))
     ref = {}
     for n_target in args.sizes:
         s = scene_for(n_target)
@@ -119,11 +135,16 @@ def measure(args) -> dict:
                          "peak_rss_mb": results.peak_rss_mb(),
                          "rss_growth_bytes_per_particle":
                              (results.peak_rss_mb() - rss0) * 2**20 / n}
+    out["load"]["after"] = os.getloadavg()
     return out
 
 
 def show(r: dict) -> None:
     threads = r["threads"]
+    show_cutting(r["cutting"])
+    print(f"load average (1, 5, 15 min) before {r['load']['before']}, after "
+          f"{r['load']['after']}")
+    print()
     print("SPH cutting throughput (baseline effect set), particle-steps per second")
     print(f"{'particles':>10s} {'res':>4s} " + " ".join(f"{f'{t} thread(s)':>14s}" for t in threads)
           + "   cost/particle-step vs the first size (" + ", ".join(

@@ -29,7 +29,7 @@ true mass, ``minert`` inertial mass f·m; ``rho`` [kg/m³] true density (continu
 from __future__ import annotations
 
 import math
-import os
+import time
 from dataclasses import dataclass
 
 import numba
@@ -42,6 +42,7 @@ from cutting.results import balance_error
 from . import physics as ph
 from .effects import PHASES, TABLE
 from .neighbors import NeighbourList
+from .threads import ThreadChooser
 
 
 @dataclass
@@ -83,13 +84,6 @@ def cfl_step(cfl: float, h, c, vmax: float) -> float:
     and wave speeds ``c`` [m/s] (arrays of one shape), ``vmax`` [m/s] the fastest particle:
     the engine's rule (:meth:`Simulation.stable_dt`) and the run-size estimate's."""
     return cfl * float(np.min(np.asarray(h, float) / (np.asarray(c, float) + vmax)))
-
-
-def auto_threads(n: int) -> int:
-    """Threads for n particles: all numba threads (capped by ``CUTBENCH_THREADS``), but no more
-    than one per 8000 particles — below that a parallel region costs more than it saves."""
-    cap = int(os.environ.get("CUTBENCH_THREADS", numba.config.NUMBA_NUM_THREADS))
-    return max(1, min(cap, n // 8000))
 
 
 class Simulation:
@@ -165,14 +159,16 @@ class Simulation:
             self.k_contact = 0.0
         self.kernels = self.table.kernels(self)
         self._hooks = {p: self.table.hooks(p) for p in PHASES}
-        self.threads = int(threads) if threads else auto_threads(n)
-        numba.set_num_threads(self.threads)
+        # threads: fixed when given, else measured on the run's steps (sph.threads)
+        self._chooser = None if threads else ThreadChooser()
+        self._threads = int(threads) if threads else self._chooser.threads_for_step()
+        numba.set_num_threads(self._threads)
         # neighbours, time step
         # W of the pairs is kept when a pass reads it: Shepard sums / smoothing, artificial stress
         self.nl = NeighbourList(n, skin=skin_factor * float(self.h.min()),
                                 kernel_values=self.S is not None or self.R is not None)
         self._hc = np.unique(np.column_stack([self.h, self.c]), axis=0)
-        self._chunks = np.zeros((max(4 * numba.get_num_threads(), 1), 2))
+        self._chunks = np.zeros((max(4 * numba.config.NUMBA_NUM_THREADS, 1), 2))
         self.t = 0.0
         self.steps = 0
         self.dt = self.stable_dt(float(np.sqrt((self.v**2).sum(1)).max()) if n else 0.0)
@@ -180,6 +176,24 @@ class Simulation:
         self._compute_forces(self.dt, first=True)
         self.E0 = self.kinetic_energy() + self.elastic_energy()
         self._dt_prev = None
+
+    @property
+    def threads(self) -> int:
+        """Threads of the steps: the fixed count, or the :class:`~sph.threads.ThreadChooser`'s
+        choice; setting it fixes the count (no more measuring)."""
+        return self._chooser.chosen if self._chooser is not None else self._threads
+
+    @threads.setter
+    def threads(self, value: int):
+        self._chooser = None
+        self._threads = int(value)
+
+    def thread_report(self) -> dict:
+        """How the thread count was chosen (:meth:`sph.threads.ThreadChooser.report`, or
+        ``{"rule": "fixed", "chosen": n}``)."""
+        if self._chooser is None:
+            return {"rule": "fixed", "chosen": self._threads}
+        return self._chooser.report()
 
     def stable_dt(self, vmax: float) -> float:
         """CFL step over all bodies (:func:`cfl_step`)."""
@@ -210,8 +224,12 @@ class Simulation:
 
     def step(self):
         """Advance one leapfrog step."""
-        if numba.get_num_threads() != self.threads:
-            numba.set_num_threads(self.threads)
+        chooser = self._chooser
+        if chooser is not None:
+            self._threads = chooser.threads_for_step()
+            wall0 = time.perf_counter()
+        if numba.get_num_threads() != self._threads:
+            numba.set_num_threads(self._threads)
         dt = self.dt
         dt_kick = 0.5 * dt if self._dt_prev is None else 0.5 * (self._dt_prev + dt)
         ph.kick(self.v, self.force, self.fext, self.minert, dt_kick, self.fix, self.vfix,
@@ -228,6 +246,8 @@ class Simulation:
         self.steps += 1
         self._dt_prev = dt
         self.dt = self.stable_dt(vmax)
+        if chooser is not None:
+            chooser.record(self._threads, time.perf_counter() - wall0)
 
     # -- read-out -------------------------------------------------------------------------------
     def kinetic_energy(self) -> float:

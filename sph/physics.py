@@ -60,12 +60,14 @@ from cutting.laws import (
 from .smoothing_kernel import grad_factor, w_cubic
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def elastic_energy(sig, mat_id, mats, vol):
-    """Total stored elastic energy Σ V_i ½ σ_i:C⁻¹:σ_i [J/m] (the law of :mod:`cutting.laws`)."""
+    """Total stored elastic energy Σ V_i ½ σ_i:C⁻¹:σ_i [J/m] (the law of :mod:`cutting.laws`).
+    Serial, in particle order: the sum does not depend on the thread count (read at output
+    only, it costs little)."""
     n = sig.shape[0]
     e = 0.0
-    for i in prange(n):
+    for i in range(n):
         m = mat_id[i]
         e += vol[i] * elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3],
                                              mats[m, M_LAM], mats[m, M_G])

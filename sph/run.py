@@ -10,15 +10,15 @@ frames (ε̄p, T, σ, velocity, body id, failed flag), ``checkpoint.npz`` with e
 Stability check at every history row: a non-finite state, or a particle faster than
 :data:`SPEED_LIMIT` × V, fails the run.
 
-Threads: ``CUTBENCH_THREADS`` (default: all numba threads) caps the threads; small problems
-(< 8000 particles a thread) use fewer, since a parallel region costs more than it saves there.
+Threads: ``CUTBENCH_THREADS`` (default: all numba threads) caps the threads; how many of them
+pay is measured on the run's own steps (:mod:`sph.threads`); the summary's ``threads`` is the
+choice and ``thread_choice`` the figures it rests on.
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from cutting.driver import drive
@@ -111,7 +111,8 @@ class SPHEngine:
                 ("artificial_viscosity", sim.visc_w), ("conservative_smoothing", sim.cs_w),
                 ("particle_shifting", sim.shift_w))
                 if w is not None},
-            "threads": numba.get_num_threads(),
+            "threads": sim.threads,
+            "thread_choice": sim.thread_report(),
             "particle_steps_per_s": rate if math.isfinite(rate) else None,
             "neighbour_builds": sim.nl.builds,
         }

@@ -37,7 +37,7 @@ def test_every_benchmark_takes_json(name):
 
 def test_sph_and_rings_json_at_tiny_sizes():
     r = _bench("sph", "--sizes", "300", "--threads", "1", "--min-seconds", "0.05",
-               "--effects-at", "0", "--memory-at", "0", "--json")
+               "--effects-at", "0", "--memory-at", "0", "--cutting", "0", "--json")
     assert r["benchmark"] == "sph" and len(r["throughput"]) == 1
     assert r["throughput"][0]["particle_steps_per_s"] > 0 and r["effects_off"] is None
     r = _bench("rings", "--dx", "4e-3", "--t-end", "2e-6", "--threads", "1", "--json")

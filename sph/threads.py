@@ -1,0 +1,106 @@
+r"""How many threads the SPH step uses: measured on the run's own steps, not a fixed rule.
+
+Whether a second thread pays depends on the particle count, the effects, the machine and what
+else runs on it: on the 2-core development machine, idle, the baseline at 12 across t0
+(5.7k particles) ran 1.8× faster on 2 threads, where the old rule (one thread per 8000
+particles) gave it one; with another process busy on the second core, each parallel region
+waited for a scheduler time slice and 2 threads ran up to 10× *slower* than one (figures in
+``benchmarks/sph_bench.py``'s docstring). So the :class:`ThreadChooser` times the run's steps:
+
+* **calibration** — the first ``2 · (warm + samples)`` steps cycle through the candidates
+  (1, the cap ``CUTBENCH_THREADS`` or numba's threads, and half the cap), each step on one of
+  them; per candidate the first ``warm`` steps are not timed (the thread pool starts, caches
+  fill), the median wall time of the other ``samples`` decides;
+* **re-checks** — every ``recheck`` steps, ``samples`` steps on each candidate again, so that a
+  run that started on an idle machine leaves the second core when someone else takes it (and
+  takes it back later);
+* the choice: the fastest candidate, but more threads only when they are at least
+  ``margin`` (5 %) faster than fewer — a core is not taken for noise.
+
+The steps are real steps of the run: every compiled phase is a race-free per-particle gather,
+so the state after a step is bit for bit the same whatever the thread count
+(``tests/sph/test_sph_speed.py`` pins it); only the output's energy sums are reduced in a
+thread-dependent order. ``threads`` given to the engine fixes the count (no measuring).
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+
+import numba
+
+
+def thread_cap() -> int:
+    """Most threads the engine may use: ``CUTBENCH_THREADS`` (the study runner's cap), else all
+    of numba's threads."""
+    cap = int(os.environ.get("CUTBENCH_THREADS", numba.config.NUMBA_NUM_THREADS))
+    return max(1, min(cap, numba.config.NUMBA_NUM_THREADS))
+
+
+class ThreadChooser:
+    """Picks the thread count of each step from timed steps (module docstring).
+
+    Use: ``t = chooser.threads_for_step()`` before a step, ``chooser.record(t, seconds)``
+    after it. ``chosen`` is the count for the steps outside the measurements;
+    :meth:`report` gives the figures for the run's summary."""
+
+    def __init__(self, cap: int | None = None, *, warm: int = 2, samples: int = 6,
+                 recheck: int = 3000, margin: float = 0.05):
+        cap = thread_cap() if cap is None else max(1, int(cap))
+        self.candidates = sorted({1, max(1, cap // 2), cap})
+        self.warm, self.samples, self.recheck, self.margin = warm, samples, recheck, margin
+        self.chosen = self.candidates[-1] if len(self.candidates) == 1 else 1
+        self.checks = 0
+        self.median_s: dict[int, float] = {}
+        self._plan: list[tuple[int, bool]] = []
+        self._times: dict[int, list[float]] = {}
+        self._since = 0
+        if len(self.candidates) > 1:
+            self._start(self.warm)
+
+    def _start(self, warm: int):
+        """Queue a measurement: per candidate ``warm`` untimed then ``samples`` timed steps,
+        the candidates interleaved step by step (slow drifts of the load hit all alike)."""
+        plan = []
+        for k in range(warm + self.samples):
+            plan += [(t, k >= warm) for t in self.candidates]
+        self._plan = plan[::-1]  # popped from the end
+        self._times = {t: [] for t in self.candidates}
+
+    def threads_for_step(self) -> int:
+        """Thread count for the next step."""
+        if self._plan:
+            return self._plan[-1][0]
+        return self.chosen
+
+    def record(self, threads: int, seconds: float) -> None:
+        """The step just taken ran on ``threads`` in ``seconds`` (wall)."""
+        if self._plan:
+            t, timed = self._plan.pop()
+            if timed and t == threads:
+                self._times[t].append(seconds)
+            if not self._plan:
+                self._decide()
+            return
+        self._since += 1
+        if len(self.candidates) > 1 and self._since >= self.recheck:
+            self._start(1)
+
+    def _decide(self):
+        med = {t: statistics.median(v) for t, v in self._times.items() if v}
+        best = self.candidates[0]
+        for t in self.candidates[1:]:  # more threads only when clearly faster
+            if t in med and med[t] < (1.0 - self.margin) * med[best]:
+                best = t
+        self.chosen = best
+        self.median_s = med
+        self.checks += 1
+        self._since = 0
+
+    def report(self) -> dict:
+        """``{"rule", "candidates", "chosen", "checks", "ms_per_step"}`` (the last
+        measurement's median wall time per step of each candidate)."""
+        return {"rule": "measured", "candidates": self.candidates, "chosen": self.chosen,
+                "checks": self.checks,
+                "ms_per_step": {str(t): 1e3 * s for t, s in self.median_s.items()}}

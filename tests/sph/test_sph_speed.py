@@ -1,0 +1,164 @@
+"""The speed levers of the SPH step keep the physics: the step's pair geometry, the measured
+thread choice (issue 12)."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from cutting import scene as sc
+from sph.builder import build
+from sph.smoothing_kernel import grad_factor, w_cubic
+from sph.threads import ThreadChooser, thread_cap
+
+TWO = numba.config.NUMBA_NUM_THREADS >= 2
+
+
+def _baseline(res=4):
+    """The baseline at ``res`` across t0 (636 particles at 4, with the elastic tool), its
+    workpiece moved 1.2 fine spacings nearer the tool at t = 0: contact, friction and plastic
+    flow within 200 steps (from the scene's own start, ~2000 steps of free flight first)."""
+    scene = sc.load("baseline", []).with_resolution(res)
+    sim = build(scene)
+    sim.x[sim.body == sim.work, 0] += 1.2 * scene.fine_spacing
+    sim.nl.build(sim.x, sim.h, sim.body)
+    return sim
+
+
+def _advance_into_contact(sim, steps):
+    for _ in range(steps):
+        sim.step()
+    return sim
+
+
+def test_pair_geometry_is_the_support_subset_of_the_list_with_its_kernel_values():
+    """Problem: after any step, ``nl.pj[i, :nl.pn[i]]`` must be exactly the entries of
+    ``nl.nbr[i, :nl.nn[i]]`` (same order) with ``r < 2 h_ij``, ``h_ij = (h_i + h_j)/2``, and
+    ``pF``/``pW`` exactly ``grad_factor(r, h_ij)``/``w_cubic(r, h_ij)`` of those pairs — the
+    values internal_force and conservative smoothing computed themselves before; checked
+    against a direct evaluation for every particle of the baseline (:func:`_baseline`) after
+    200 steps."""
+    sim = _advance_into_contact(_baseline(), 200)
+    nl = sim.nl
+    gf, wc = grad_factor, w_cubic  # the compiled functions the kernels inline
+    for i in range(sim.n):
+        want = []
+        for j in nl.nbr[i, :nl.nn[i]]:
+            ex, ey = sim.x[i, 0] - sim.x[j, 0], sim.x[i, 1] - sim.x[j, 1]
+            r = float(np.sqrt(ex * ex + ey * ey))  # as the kernels form it (not ** 2)
+            hij = 0.5 * (sim.h[i] + sim.h[j])
+            if r < 2.0 * hij:
+                want.append((j, gf(r, hij), wc(r, hij)))
+        k = nl.pn[i]
+        assert k == len(want)
+        assert [int(j) for j in nl.pj[i, :k]] == [w[0] for w in want]
+        assert np.array_equal(nl.pF[i, :k], [w[1] for w in want])
+        assert np.array_equal(nl.pW[i, :k], [w[2] for w in want])
+
+
+@pytest.mark.skipif(not TWO, reason="needs 2 numba threads")
+def test_state_does_not_depend_on_the_thread_count():
+    """Problem: the thread chooser runs real steps of the run on different thread counts, so
+    the state after a step must be bit for bit the same on 1 and 2 threads (every phase a
+    race-free per-particle gather). Baseline at 4 across t0, 300 steps (past the first
+    contact with the elastic tool): x, v, σ, ε̄p, T, the force and every energy term equal
+    exactly."""
+    a, b = _baseline(), _baseline()
+    a.threads, b.threads = 1, 2
+    _advance_into_contact(a, 300)
+    _advance_into_contact(b, 300)
+    assert a.energies()["plastic"] > 0.0  # the steps did cut
+    for k in ("x", "v", "sig", "eqps", "T", "force", "reaction", "fc"):
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    assert a.energies() == b.energies()
+
+
+@pytest.mark.skipif(not TWO, reason="needs 2 numba threads")
+def test_a_run_with_the_measured_thread_choice_equals_a_one_thread_run(monkeypatch):
+    """Problem: a simulation left to choose its threads (steps alternating 1 and 2 threads
+    during calibration and re-checks, then the choice) must reach the same state as one fixed
+    at 1 thread: baseline at 4 across t0 (:func:`_baseline`), 300 steps with a re-check every 100 steps."""
+    monkeypatch.setenv("CUTBENCH_THREADS", "2")
+    a = _baseline()
+    a._chooser = ThreadChooser(2, warm=1, samples=3, recheck=100)
+    b = _baseline()
+    b.threads = 1
+    seen = set()
+    for _ in range(300):
+        a.step()
+        b.step()
+        seen.add(a._threads)
+    assert seen == {1, 2} and a._chooser.checks >= 3
+    for k in ("x", "v", "sig", "eqps", "T", "force"):
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    rep = a.thread_report()
+    assert rep["rule"] == "measured" and rep["chosen"] in (1, 2)
+    assert set(rep["ms_per_step"]) == {"1", "2"}
+
+
+def _feed(ch, ms):
+    """Run the chooser's plan with step times ``ms[threads]`` [ms]; returns the steps fed."""
+    n = 0
+    while ch._plan:
+        t = ch.threads_for_step()
+        ch.record(t, 1e-3 * ms[t])
+        n += 1
+    return n
+
+
+def test_thread_chooser_takes_a_second_thread_only_where_it_pays():
+    """Problem: with step times 2.0 ms on 1 thread and 1.2 ms on 2, the chooser must pick 2;
+    with 2.0 against 1.96 (2 % faster, under the 5 % margin) it must keep 1; with 2 threads
+    slower (a loaded machine: 20 ms) it must keep 1. The calibration takes
+    2 · (warm + samples) steps, the candidates interleaved."""
+    for ms, want in (({1: 2.0, 2: 1.2}, 2), ({1: 2.0, 2: 1.96}, 1), ({1: 2.0, 2: 20.0}, 1)):
+        ch = ThreadChooser(2, warm=2, samples=5)
+        assert ch.candidates == [1, 2]
+        order = [p[0] for p in ch._plan[::-1]]
+        assert order[:4] == [1, 2, 1, 2]
+        assert _feed(ch, ms) == 2 * (2 + 5)
+        assert ch.chosen == want and ch.checks == 1
+        assert ch.median_s == pytest.approx({1: 1e-3 * ms[1], 2: 1e-3 * ms[2]})
+
+
+def test_thread_chooser_rechecks_and_follows_a_change_of_load():
+    """Problem: a run that chose 2 threads on an idle machine must go back to 1 when the
+    second core becomes busy (2 threads then 10× slower): after ``recheck`` steps on the
+    choice the chooser measures again (1 warm + ``samples`` steps per candidate) and
+    switches; the slow medians are not needed for more than that one re-check."""
+    ch = ThreadChooser(2, warm=1, samples=3, recheck=10)
+    _feed(ch, {1: 2.0, 2: 1.0})
+    assert ch.chosen == 2
+    for _ in range(9):
+        ch.record(ch.threads_for_step(), 1e-3)
+    assert not ch._plan  # not yet
+    ch.record(ch.threads_for_step(), 1e-3)
+    assert len(ch._plan) == 2 * (1 + 3)
+    _feed(ch, {1: 2.0, 2: 20.0})
+    assert ch.chosen == 1 and ch.checks == 2
+
+
+def test_one_candidate_means_no_measuring(monkeypatch):
+    """Problem: with a cap of one thread (``CUTBENCH_THREADS=1``, the study runner's setting
+    for parallel cases) the chooser must not measure and always give 1; ``thread_cap`` reads
+    the variable and never exceeds numba's threads."""
+    monkeypatch.setenv("CUTBENCH_THREADS", "1")
+    assert thread_cap() == 1
+    ch = ThreadChooser()
+    assert ch.candidates == [1] and not ch._plan and ch.threads_for_step() == 1
+    ch.record(1, 1.0)
+    assert ch.chosen == 1 and ch.report()["checks"] == 0
+    monkeypatch.setenv("CUTBENCH_THREADS", "64")
+    assert thread_cap() == numba.config.NUMBA_NUM_THREADS
+
+
+def test_setting_threads_fixes_the_count():
+    """Problem: ``sim.threads = n`` (the benchmark's fixed counts) must stop the measuring:
+    every later step runs on n threads and the report says ``fixed``."""
+    sim = _baseline()
+    sim.threads = 1
+    for _ in range(5):
+        sim.step()
+        assert numba.get_num_threads() == 1
+    assert sim.thread_report() == {"rule": "fixed", "chosen": 1}
