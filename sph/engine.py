@@ -121,7 +121,8 @@ class Simulation:
         self.X = self.x.copy()
         self.v = cat([b.velocity for b in bodies]).copy()
         self.spacing = cat([b.spacing for b in bodies])
-        self.h = self.h_over_dx * self.spacing
+        self.h = self.h_over_dx * self.spacing  # constant in time
+        self._ks = ph.kernel_scales(self.h)  # each particle's kernel normalisations
         self.body = cat([np.full(len(b.x), k, np.int32) for k, b in enumerate(bodies)])
         self.mat_id = cat([np.full(len(b.x), mats.index(b.material), np.int32) for b in bodies])
         self.sig = cat([b.sigma for b in bodies]).copy()
@@ -206,7 +207,7 @@ class Simulation:
         nl = self.nl
         np.divide(self.mass, self.rho, out=self.vol)
         ph.velocity_gradient(self.x, self.v, self.vol, self.h, nl.nbr, nl.nn, self.L, self.C,
-                             self.S, nl.pj, nl.pn, nl.pF, nl.pW)
+                             self.S, nl.pj, nl.pn, nl.pF, nl.pW, self._ks)
         ph.update_stress(self.L, 0.0 if first else dt, self.rho, self.mass, self.sig,
                          self.mat_id, self.mats, self.eqps, self.wp, self.failed, self.deq,
                          self._dsig)

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from cutting.laws import (
@@ -57,7 +58,7 @@ from cutting.laws import (
     strain_increment,
 )
 
-from .smoothing_kernel import grad_factor, w_cubic
+from .smoothing_kernel import SIGMA_2D, grad_factor, grad_factor_s, w_cubic, w_cubic_s
 
 
 @njit(cache=True)
@@ -75,7 +76,7 @@ def elastic_energy(sig, mat_id, mats, vol):
 
 
 @njit(cache=True, parallel=True)
-def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW):
+def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks):
     """Velocity gradient L (n, 4) = (Lxx, Lxy, Lyx, Lyy); optional correction C (n, 4) and
     Shepard sums S (n,) (None when their effect is off).
 
@@ -83,7 +84,9 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW):
     change until the next drift): ``pj[i, :pn[i]]`` the neighbours of ``nbr`` inside the
     support ``r < 2 h_ij`` (list order kept), ``pF`` their ``F = grad_factor(r, h_ij)`` and
     ``pW`` (None when no pass reads it) their ``W(r, h_ij)`` — the very values the later passes
-    computed themselves before, so their sums are bit for bit the same."""
+    computed themselves before, so their sums are bit for bit the same. ``ks`` (n, 2): each
+    particle's kernel normalisations ``(σ/h⁴, σ/h²)`` (:func:`kernel_scales`), used for the
+    pairs of equal h (then ``h_ij = h_i`` exactly): two divisions a pair fewer, same bits."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
@@ -95,13 +98,20 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW):
             ex = xi - x[j, 0]
             ey = yi - x[j, 1]
             r = math.sqrt(ex * ex + ey * ey)
-            hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij:
-                continue
+            if h[j] == hi:  # h_ij = h_i: the particle's own normalisations
+                if r >= 2.0 * hi:
+                    continue
+                pF[i, cnt] = grad_factor_s(r, hi, ks[i, 0])
+                if pW is not None:
+                    pW[i, cnt] = w_cubic_s(r, hi, ks[i, 1])
+            else:
+                hij = 0.5 * (hi + h[j])
+                if r >= 2.0 * hij:
+                    continue
+                pF[i, cnt] = grad_factor(r, hij)
+                if pW is not None:
+                    pW[i, cnt] = w_cubic(r, hij)
             pj[i, cnt] = j
-            pF[i, cnt] = grad_factor(r, hij)
-            if pW is not None:
-                pW[i, cnt] = w_cubic(r, hij)
             cnt += 1
         pn[i] = cnt
         c00 = 1.0
@@ -162,6 +172,18 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW):
         L[i, 3] = l11
         if S is not None:
             S[i] = s + vol[i] * w_cubic(0.0, hi)
+
+
+@njit(cache=True)
+def kernel_scales(h):
+    """(n, 2): ``(σ/h⁴, σ/h²)`` of each particle, as :func:`~sph.smoothing_kernel.grad_factor`
+    and :func:`~sph.smoothing_kernel.w_cubic` form them (``σ = 10/(7π)``)."""
+    out = np.empty((h.shape[0], 2))
+    for i in range(h.shape[0]):
+        hi = h[i]
+        out[i, 0] = SIGMA_2D / (hi * hi * hi * hi)
+        out[i, 1] = SIGMA_2D / (hi * hi)
+    return out
 
 
 @njit(cache=True, parallel=True)

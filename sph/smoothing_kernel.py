@@ -24,8 +24,20 @@ SIGMA_2D = 10.0 / (7.0 * math.pi)
 @njit(cache=True)
 def w_cubic(r, h):
     """W(r, h) [1/m²] of the 2D cubic spline."""
+    return w_cubic_s(r, h, SIGMA_2D / (h * h))
+
+
+@njit(cache=True)
+def grad_factor(r, h):
+    """F = (1/r) ∂W/∂r [1/m⁴]: ``∇_i W_ij = F (x_i − x_j)``; F ≤ 0 inside the support."""
+    return grad_factor_s(r, h, SIGMA_2D / (h * h * h * h))
+
+
+@njit(cache=True)
+def w_cubic_s(r, h, s):
+    """:func:`w_cubic` with its normalisation ``s = σ / h²`` given (a particle's own, set up
+    once: h is constant in time); the same operations, so the same bits."""
     q = r / h
-    s = SIGMA_2D / (h * h)
     if q < 1.0:
         return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
     if q < 2.0:
@@ -35,10 +47,9 @@ def w_cubic(r, h):
 
 
 @njit(cache=True)
-def grad_factor(r, h):
-    """F = (1/r) ∂W/∂r [1/m⁴]: ``∇_i W_ij = F (x_i − x_j)``; F ≤ 0 inside the support."""
+def grad_factor_s(r, h, s):
+    """:func:`grad_factor` with ``s = σ / h⁴`` given (see :func:`w_cubic_s`)."""
     q = r / h
-    s = SIGMA_2D / (h * h * h * h)
     if q < 1.0:
         return s * (-3.0 + 2.25 * q)
     if q < 2.0:

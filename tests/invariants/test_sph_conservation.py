@@ -75,7 +75,7 @@ def test_conservative_smoothing_conserves_momentum():
     K0 = sim.kinetic_energy()
     nl = sim.nl
     ph.velocity_gradient(sim.x, sim.v, sim.vol, sim.h, nl.nbr, nl.nn, sim.L, None, sim.S,
-                         nl.pj, nl.pn, nl.pF, nl.pW)
+                         nl.pj, nl.pn, nl.pF, nl.pW, sim._ks)
     v2 = np.zeros_like(sim.v)
     conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.sig,
                            np.zeros_like(sim.sig), sim.S, nl.pj, nl.pn, nl.pW, 0.5, 0.5, None, sim.mat_id,

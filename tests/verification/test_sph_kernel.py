@@ -40,7 +40,8 @@ def grad(x, v, mass, rho, h, nl, corrected):
     L = np.zeros((n, 4))
     C = np.zeros((n, 4)) if corrected else None
     S = np.zeros(n)
-    ph.velocity_gradient(x, v, mass / rho, h, nl.nbr, nl.nn, L, C, S, nl.pj, nl.pn, nl.pF, nl.pW)
+    ph.velocity_gradient(x, v, mass / rho, h, nl.nbr, nl.nn, L, C, S, nl.pj, nl.pn, nl.pF, nl.pW,
+                         ph.kernel_scales(h))
     return L.reshape(n, 2, 2), S
 
 
