@@ -11,7 +11,8 @@ Monaghan viscosity, conservative smoothing):
   after the first contact, a few hundred steps on 1 and 2 threads, ms per step of each phase,
   wall and CPU time, the load average, and the thread count the engine itself chose there.
 
-Targets (issue 3): ≥ 2e6 particle-steps/s with all cutting effects on this 2-core machine.
+Targets (issue 3): ≥ 2e6 particle-steps/s with all cutting effects on this 2-core machine;
+(issue 12) ≥ 4e6 on the real cutting scene from 5k particles up, 2 cores, idle.
 
 Options (``python -m benchmarks sph --help``) set the sizes, threads and timing, skip the
 effect-off table or the memory figure (``--effects-at 0``, ``--memory-at 0``); ``--json``

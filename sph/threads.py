@@ -1,11 +1,14 @@
 r"""How many threads the SPH step uses: measured on the run's own steps, not a fixed rule.
 
 Whether a second thread pays depends on the particle count, the effects, the machine and what
-else runs on it: on the 2-core development machine, idle, the baseline at 12 across t0
-(5.7k particles) ran 1.8× faster on 2 threads, where the old rule (one thread per 8000
-particles) gave it one; with another process busy on the second core, each parallel region
-waited for a scheduler time slice and 2 threads ran up to 10× *slower* than one (figures in
-``benchmarks/sph_bench.py``'s docstring). So the :class:`ThreadChooser` times the run's steps:
+else runs on it. Measured on the 2-core development machine (December, issue 12): the
+baseline at 12 across t0 (5,730 particles), load 0.7, 300 steps: 3.3 ms/step on 1 thread,
+1.58 ms on 2 (2.1×) — the old fixed rule (one thread per 8000 particles) gave it one thread,
+and one up to 16k particles; with other processes busy on the cores (load 1.7–5), the
+calibration below measured 12.8 ms/step on 1 thread against 169 ms on 2 at 12 across t0, and
+10.5 against 170 ms at 16 (10,190 particles): every parallel region then waits for a scheduler
+time slice of its second thread. No particle count separates the two cases, so the
+:class:`ThreadChooser` times the run's steps:
 
 * **calibration** — the first ``2 · (warm + samples)`` steps cycle through the candidates
   (1, the cap ``CUTBENCH_THREADS`` or numba's threads, and half the cap), each step on one of
