@@ -56,8 +56,15 @@ RESOLUTION_MAX = 4096  # the spec's bound of resolution.cells_across_t0
 #   (peak RSS then read as ru_maxrss of a child of a small parent; rerun the same day with
 #   VmHWM, cutting.results.peak_rss_mb: SPH 208.2 MiB + 0.916 KiB, FE 305.5 MiB + 2.136 KiB,
 #   rates SPH 3.77e5, FE 5.58e5 at 64 — the constants below are the first run's)
+# SPH per particle re-measured after the step's pair-geometry buffers (issue 12: pj, pF, pW:
+# (4 + 8 + 8) B × the list capacity 32 = 640 B): NUMBA_NUM_THREADS=1 python -m
+# benchmarks.memory_bench --methods sph --resolutions 10 20 40 --steps 30 --json, 2026-12-16,
+# load ≈ 4: 170.3, 187.6, 260.0 MiB at 3,964 / 15,923 / 63,713 particles, fit 164.0 MiB +
+# 1.541 KiB × particles (max error 0.22 %); the floor kept (it is the machine's and the
+# cache's, see tests/cli/test_estimate_cli.py), the slope replaced. One-thread rate there at
+# 40: 1.88e6 particle-steps/s (RATE below kept: the lead's idle figure replaces it).
 #: (floor [bytes], bytes per particle or cell) of the peak resident memory
-MEMORY = {"sph": (208.2 * 1024**2, 0.919 * 1024), "fem": (307.4 * 1024**2, 2.128 * 1024)}
+MEMORY = {"sph": (208.2 * 1024**2, 1.541 * 1024), "fem": (307.4 * 1024**2, 2.128 * 1024)}
 #: particle-steps/s (SPH) and cell-steps/s (FE) on one thread
 RATE = {"sph": 3.92e5, "fem": 5.79e5}
 #: the engine's real first step over its rule applied to the ideal fine cell
