@@ -92,6 +92,8 @@ def parser() -> argparse.ArgumentParser:
                    help="resolutions (cells across t0) of the real cutting scene (0: skip)")
     p.add_argument("--cutting-steps", type=int, default=300, metavar="S",
                    help="timed steps of the cutting scene per thread count")
+    p.add_argument("--cutting-travel", type=float, default=2.0, metavar="K",
+                   help="fine spacings the workpiece moves before the cutting scene is timed")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     return p
 
@@ -106,7 +108,8 @@ def measure(args) -> dict:
     res = [r for r in args.cutting if r > 0]
     if res:
         out["cutting"] = measure_cutting(res, threads, steps=args.cutting_steps,
-                                         block=min(50, args.cutting_steps))
+                                         block=min(50, args.cutting_steps),
+                                         travel=args.cutting_travel)
     ref = {}
     for n_target in args.sizes:
         s = scene_for(n_target)

@@ -45,6 +45,25 @@ def test_sph_and_rings_json_at_tiny_sizes():
     assert r["runs"][0]["steps"] > 0 and "pysph_over_ours" not in r["runs"][0]
 
 
+def test_sph_json_measures_the_cutting_scene_per_phase():
+    """Problem: ``python -m benchmarks sph --json`` must time the real cutting scene (the
+    baseline at a resolution, here 2 across t0 after 0.1 spacing of travel, 6 steps in blocks
+    of 3) on each thread count: a row per (resolution, threads) with the particle-step rate,
+    wall and CPU time, the load, ms per step of every phase of the step summing to the wall
+    time per step, and the engine's own thread choice."""
+    r = _bench("sph", "--sizes", "300", "--threads", "1", "--min-seconds", "0.05",
+               "--effects-at", "0", "--memory-at", "0", "--cutting", "2", "--cutting-steps", "6",
+               "--cutting-travel", "0.1", "--json")
+    (row,) = r["cutting"]
+    assert row["resolution"] == 2 and row["threads"] == 1 and row["steps"] == 6
+    assert row["particle_steps_per_s"] > 0 and row["cpu_s"] > 0 and row["load_before"] >= 0
+    ms = row["ms_per_step"]
+    assert {"velocity_gradient", "internal_force", "conservative_smoothing", "contact",
+            "continuity_stress_update", "tearing", "neighbour_build", "other"} <= set(ms)
+    assert sum(ms.values()) == pytest.approx(1e3 * row["wall_s"] / row["steps"])
+    assert row["auto_threads"]["chosen"] >= 1 and "before" in r["load"]
+
+
 @pytest.mark.fem
 def test_fem_json_at_a_tiny_size():
     r = _bench("fem", "--resolutions", "2", "--steps", "5", "--json")
