@@ -8,7 +8,10 @@ when the effect is off), ``g̃ = C_i g``.
 * :func:`velocity_gradient` — ``L_i = Σ_j V_j (v_j − v_i) ⊗ C_i g`` (``L_ab = ∂v_a/∂x_b``);
   with ``kernel_correction`` first ``C_i = B_i^{-T}``, ``B_i = Σ_j V_j (x_j − x_i) ⊗ g``
   (Bonet & Lok 1999), so that L is exact for linear velocity fields; with
-  ``conservative_smoothing`` also the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included).
+  ``conservative_smoothing`` also the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included);
+  it also keeps the step's pair geometry (the pairs inside the support with their F and W),
+  which :func:`internal_force` and conservative smoothing read instead of evaluating the
+  kernel again (one kernel evaluation a pair and step instead of three).
 * :func:`update_stress` — continuity ``ρ̇ = −ρ tr L`` and the one material update of
   :mod:`cutting.laws` (:func:`~cutting.laws.material_update`: Jaumann rotation, Hooke / J2
   radial return / the failed-point law, called, never copied): a failed particle keeps only a
