@@ -14,6 +14,13 @@ fixed capacity; the true counts are returned in ``nn`` / ``xnn`` and the driver 
 redoes the search when a count exceeds the capacity (the overflow flag is ``nn.max() > cap``).
 Nothing is allocated inside the compiled loops.
 
+Particle order is the builder's (each band's lattice row by row, then the tool): already cell
+coherent, and Lagrangian neighbours stay neighbours. Measured (issue 12, 1 thread, CPU time a
+step, shared machine at load ≈ 2): a Morton (cell) reordering gave 5.70 / 5.88 ms against
+4.62 / 5.91 ms as built at 12 across t0, 21.9 / 13.3 against 20.1 / 14.7 ms at 24 — no gain —
+and a random order 7.2 / 7.5 and 38.6 / 23.8 ms; so particles are not reordered, and output,
+checkpoints and the index sets (clamp, tearing locus, tool) keep the builder's order.
+
 The list also owns the buffers of the step's *pair geometry* (``pj``, ``pn``, ``pF``, ``pW``, the
 capacity of ``nbr``): :func:`sph.physics.velocity_gradient` fills them once a step with the pairs
 inside the support and their kernel values, which the later pair passes of the step read.
