@@ -3,7 +3,7 @@
 The baseline scene at a resolution (cells across t0) is built and stepped until the workpiece
 has travelled ``travel`` fine spacings (the chip root is then in contact with the elastic
 tool: contact, friction, plasticity and the tearing locus all do work), with the engine's own
-thread choice (:mod:`sph.threads`). Then ``steps`` steps are timed on each thread count, in
+thread choice (:mod:`cutting.threads`). Then ``steps`` steps are timed on each thread count, in
 interleaved blocks of ``block`` steps (a drift of the machine's load hits every count alike),
 each compiled phase timed by a wrapper around its call (:func:`phase_timers`); ``other`` is
 the step's Python between the calls. ``output_ms_per_row`` is what the run driver adds per

@@ -7,11 +7,9 @@ Discretisation (plane strain, per unit width):
   numbered differently, so a map between them is built once (:attr:`dof_to_geo`);
 - Cauchy stress in a quadrature space (2×2 Gauss, ``basix.ufl.quadrature_element``); the
   internal force ``f_a = ∫ σ̃ : ∇w_a dv`` is ONE form compiled once (FFCx), the reference;
-- the step's force: ``fused=True`` (default) one numba pass over the cells, velocity gradient
-  → stress update → force from the geometry directly (:mod:`fem.fused`, equal to the reference
-  to round-off, tests/fem/test_fused_force.py); ``fused=False`` the dolfinx path: the velocity
-  gradient and ``det J`` through one ``fem.Expression``, the form assembled with the quadrature
-  stress passed straight in as its packed coefficient (:attr:`fused` may be switched any time);
+- the step's force: ``fused=True`` (default) one numba pass over the cells (:mod:`fem.fused`,
+  equal to the reference to round-off; threads measured, :mod:`cutting.threads`), or the
+  dolfinx path (``fused=False``: gradient by ``fem.Expression``, the form assembled);
 - the mean-dilatation (B-bar) stress update of :mod:`fem.kernels` with the pointwise laws of
   :mod:`cutting.laws` (Jaumann/Hughes–Winget rotation, radial return, tearing);
 - row-sum lumped mass ``m_a = Σ_e ∫_e ρ0 N_a dA`` on the reference configuration (> 0 for Q1);
@@ -24,6 +22,8 @@ completed with ``scatter_reverse``, reductions over owned entries. Only serial r
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
 
@@ -31,6 +31,7 @@ from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
 import dolfinx
 
 from cutting.laws import M_C, M_RHO
+from cutting.threads import ThreadChooser
 
 from . import contact as C
 from . import fused as F
@@ -58,13 +59,13 @@ class ExplicitModel(Readout):
     effect; ``cfl``: the Courant factor; ``bbar``: the mean-dilatation formulation;
     ``criterion_cells`` (nc,) bool: where the failure criterion may act (None: everywhere);
     ``fused``: the step's internal force by the fused pass, else by the dolfinx form;
-    ``threads``: the fused pass's numba threads (same result on any number; 1 by default: on
-    the shared 2-core machine of issue 12 two threads cost more than they saved).
+    ``threads``: the fused pass's numba threads (same result on any number); None: measured on
+    the run's own steps by :class:`cutting.threads.ThreadChooser` (serial runs; 1 under MPI).
     """
 
     def __init__(self, msh, cell_material, materials, effects: dict | None = None, *,
                  cfl: float = 0.5, bbar: bool = True, friction: float = 0.0,
-                 criterion_cells=None, fused: bool = True, threads: int = 1):
+                 criterion_cells=None, fused: bool = True, threads: int | None = None):
         self.mesh = msh
         self.fused = bool(fused)
         self.effects = {k: dict(v) for k, v in ({"plasticity": {}} if effects is None
@@ -94,7 +95,11 @@ class ExplicitModel(Readout):
         self.x_half = np.zeros((self.nn, 2))  # mid-step geometry (fused: L is taken there)
         self._fe, self._chunk_sums = F.buffers(self.nc)  # the fused pass's work arrays
         self._gather = F.node_cells(self.cells, self.nc_owned, self.nn)
-        self.threads = int(threads)
+        # threads: fixed when given (or under MPI), else measured on the run's steps
+        self._chooser = (ThreadChooser() if threads is None and self.comm.size == 1 and fused
+                         else None)
+        self._threads = (self._chooser.threads_for_step() if self._chooser is not None
+                         else int(threads or 1))
 
         # -- state: allocated from the effect table (fem.effects) ------------------------------
         self._pars = K.record(K.STRESS_PARAMS, 1)  # (an array: the fused pass's threads read it)
@@ -246,9 +251,9 @@ class ExplicitModel(Readout):
             self.update_stress(dt)
             return self.internal_force()
         self.par.dt = dt
-        fn = F.fused_pass if self.threads == 1 else F.fused_pass_threads
-        if self.threads > 1:
-            F.use_threads(self.threads)
+        fn = F.fused_pass if self._threads == 1 else F.fused_pass_threads
+        if self._threads > 1:
+            F.use_threads(self._threads)
         fn(self.x, self.x_half, self.v, self.cells, self.qpoints, self.nc_owned, self.cells_rec,
            self.points, self._pars, self.acc, self._fe, self._chunk_sums, *self._gather,
            self.f_int)
@@ -305,6 +310,16 @@ class ExplicitModel(Readout):
         """One central-difference step; returns False when a cell has inverted (then
         :attr:`distortion` holds the record and the state is that of the inverted geometry,
         forces and stress of the previous step: all finite)."""
+        chooser = self._chooser
+        if chooser is not None:
+            self._threads = chooser.threads_for_step()
+            wall0 = time.perf_counter()
+        ok = self._step(dt)
+        if chooser is not None:
+            chooser.record(self._threads, time.perf_counter() - wall0)
+        return ok
+
+    def _step(self, dt):
         if dt is None:
             dt = self.stable_dt()
         dt_mid = 0.5 * (self.dt_prev + dt) if self.step_count > 0 else 0.5 * dt
@@ -377,14 +392,3 @@ class ExplicitModel(Readout):
         """Nodes that belonged to some cell but to no live cell now."""
         return int(self.comm.allreduce(int(((self.mass <= 0.0) & self.owned_geo).sum()),
                                        op=MPI.SUM))
-
-    def cell_means(self):
-        """(ε̄p, T, σ) means per cell for output (0 for a field whose effect is off)."""
-        z = np.zeros(self.nc)
-        return (self.eqps.mean(axis=1) if len(self.eqps) else z,
-                self.T.mean(axis=1) if len(self.T) else z, self.sig.mean(axis=1))
-
-    def triangles(self) -> np.ndarray:
-        """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""
-        c = self.cells
-        return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])

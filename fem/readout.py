@@ -11,6 +11,24 @@ from cutting.results import ENERGY_TERMS, balance_error
 class Readout:
     """Mixed into :class:`fem.model.ExplicitModel` (reads its state arrays, energies, table)."""
 
+    @property
+    def threads(self) -> int:
+        """Threads of the fused pass: the fixed count, or the
+        :class:`~cutting.threads.ThreadChooser`'s current choice; setting it fixes it."""
+        return self._chooser.chosen if self._chooser is not None else self._threads
+
+    @threads.setter
+    def threads(self, value: int):
+        self._chooser = None
+        self._threads = int(value)
+
+    def thread_report(self) -> dict:
+        """How the thread count was chosen (:meth:`cutting.threads.ThreadChooser.report`, or
+        the fixed count)."""
+        if self._chooser is None:
+            return {"rule": "fixed", "chosen": self._threads}
+        return self._chooser.report()
+
     def energies(self) -> dict:
         """Energy terms [J/m] of the result format at :attr:`energy_time`: the model's own
         bookkeeping (:meth:`Energies.as_row`) plus what the effect table's rows book, and the
@@ -52,3 +70,14 @@ class Readout:
         self.energy_time, self._power = float(d["energy_time"]), float(d["power"])
         self._pending = tuple(float(p) for p in d["pending"])
         self.refresh_contact()
+
+    def cell_means(self):
+        """(ε̄p, T, σ) means per cell for output (0 for a field whose effect is off)."""
+        z = np.zeros(self.nc)
+        return (self.eqps.mean(axis=1) if len(self.eqps) else z,
+                self.T.mean(axis=1) if len(self.T) else z, self.sig.mean(axis=1))
+
+    def triangles(self) -> np.ndarray:
+        """Each quad split into two triangles (0, 1, 3), (0, 3, 2) for the VTK frames."""
+        c = self.cells
+        return np.vstack([c[:, [0, 1, 3]], c[:, [0, 3, 2]]])

@@ -249,6 +249,7 @@ class FEEngine:
             "load_readings": results.load_readings("clamp" in self.info),
             "element": "Q1 mean-dilatation (B-bar), 2x2 Gauss, lumped mass",
             "kernels": m.kernels,
+            "threads": m.threads, "thread_choice": m.thread_report(),
             "versions": {"dolfinx": dolfinx.__version__},
             "notes": self.info["notes"],
             "energy_convention": ("external_work includes the initial kinetic energy (the "

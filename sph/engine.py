@@ -38,11 +38,11 @@ import numpy as np
 from cutting.contact import contact_stiffness
 from cutting.laws import M_C, M_RHO, N_MAT_COLS, material_row
 from cutting.results import balance_error
+from cutting.threads import ThreadChooser
 
 from . import physics as ph
 from .effects import PHASES, TABLE
 from .neighbors import NeighbourList
-from .threads import ThreadChooser
 
 
 @dataclass
@@ -160,7 +160,7 @@ class Simulation:
             self.k_contact = 0.0
         self.kernels = self.table.kernels(self)
         self._hooks = {p: self.table.hooks(p) for p in PHASES}
-        # threads: fixed when given, else measured on the run's steps (sph.threads)
+        # threads: fixed when given, else measured on the run's steps (cutting.threads)
         self._chooser = None if threads else ThreadChooser()
         self._threads = int(threads) if threads else self._chooser.threads_for_step()
         numba.set_num_threads(self._threads)
@@ -180,7 +180,7 @@ class Simulation:
 
     @property
     def threads(self) -> int:
-        """Threads of the steps: the fixed count, or the :class:`~sph.threads.ThreadChooser`'s
+        """Threads of the steps: the fixed count, or the :class:`~cutting.threads.ThreadChooser`'s
         choice; setting it fixes the count (no more measuring)."""
         return self._chooser.chosen if self._chooser is not None else self._threads
 
@@ -190,7 +190,7 @@ class Simulation:
         self._threads = int(value)
 
     def thread_report(self) -> dict:
-        """How the thread count was chosen (:meth:`sph.threads.ThreadChooser.report`, or
+        """How the thread count was chosen (:meth:`cutting.threads.ThreadChooser.report`, or
         ``{"rule": "fixed", "chosen": n}``)."""
         if self._chooser is None:
             return {"rule": "fixed", "chosen": self._threads}

@@ -11,7 +11,7 @@ Stability check at every history row: a non-finite state, or a particle faster t
 :data:`SPEED_LIMIT` × V, fails the run.
 
 Threads: ``CUTBENCH_THREADS`` (default: all numba threads) caps the threads; how many of them
-pay is measured on the run's own steps (:mod:`sph.threads`); the summary's ``threads`` is the
+pay is measured on the run's own steps (:mod:`cutting.threads`); the summary's ``threads`` is the
 choice and ``thread_choice`` the figures it rests on.
 """
 

@@ -80,7 +80,7 @@ def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int
     import tempfile
 
     if threads:
-        # cap the engine's threads (sph.threads.thread_cap reads CUTBENCH_THREADS); numba's own
+        # cap the engine's threads (cutting.threads.thread_cap reads CUTBENCH_THREADS); numba's own
         # NUMBA_NUM_THREADS must not change once its thread pool exists in this process
         os.environ["CUTBENCH_THREADS"] = str(threads)
     out = Path(folder)

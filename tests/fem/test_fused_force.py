@@ -169,3 +169,32 @@ def test_cutting_run_same_by_both_paths():
     assert abs(results.tool_loads(*frun.tool_forces(ref, info, "clamp"))[0]) > 0.1 * sy * t0
     assert seen["f"] <= 1e-10 and seen["loads"] <= 1e-10, seen
     assert seen["energy"] <= 1e-12, seen
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
+def test_measured_thread_choice_leaves_the_run_unchanged():
+    """Problem: the baseline scene as in the previous test (mass scaling ×25, 4 cells across
+    t0), 1300 steps (past first contact at ~1100), once with the thread count measured on the
+    run's own steps (:class:`cutting.threads.ThreadChooser`, re-checked every 100 steps so
+    that steps run on 1 and on 2 threads alike) and once fixed at one thread. The fused pass
+    sums in a fixed order, so positions, velocities, stress, internal force and the energy
+    accumulators must be equal bit for bit."""
+    from cutting import scene as sc
+    from cutting.threads import ThreadChooser
+    from fem import run as frun
+
+    scene = sc.load("baseline", ["effects.mass_scaling={factor = 25}",
+                                 "resolution.cells_across_t0=4"])
+    (meas, _), (one, _) = frun.build(scene), frun.build(scene)
+    assert meas.thread_report()["rule"] == "measured"
+    meas._chooser = ThreadChooser(cap=2, recheck=100)
+    one.threads = 1
+    used = set()
+    for _ in range(1300):
+        used.add(meas._threads)
+        assert meas.step() and one.step()
+    assert used == {1, 2}
+    for name in ("x", "v", "sig", "eqps", "f_int", "f_c"):
+        np.testing.assert_array_equal(getattr(meas, name), getattr(one, name), name)
+    assert meas.acc.tobytes() == one.acc.tobytes()
+    assert meas.thread_report()["checks"] >= 10

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from cutting import scene as sc
+from cutting.threads import ThreadChooser, thread_cap
 from sph.builder import build
 from sph.smoothing_kernel import grad_factor, w_cubic
-from sph.threads import ThreadChooser, thread_cap
 
 TWO = numba.config.NUMBA_NUM_THREADS >= 2
 

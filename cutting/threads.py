@@ -1,4 +1,5 @@
-r"""How many threads the SPH step uses: measured on the run's own steps, not a fixed rule.
+r"""How many threads a compiled step uses (the SPH step, the FE fused pass): measured on the
+run's own steps, not a fixed rule. One chooser, both engines.
 
 Whether a second thread pays depends on the particle count, the effects, the machine and what
 else runs on it. Measured on the 2-core development machine (December, issue 12): the
@@ -20,10 +21,12 @@ time slice of its second thread. No particle count separates the two cases, so t
 * the choice: the fastest candidate, but more threads only when they are at least
   ``margin`` (5 %) faster than fewer — a core is not taken for noise.
 
-The steps are real steps of the run: every compiled phase is a race-free per-particle gather,
-so the state after a step is bit for bit the same whatever the thread count
-(``tests/sph/test_sph_speed.py`` pins it); only the output's energy sums are reduced in a
-thread-dependent order. ``threads`` given to the engine fixes the count (no measuring).
+The steps are real steps of the run: every compiled SPH phase is a race-free per-particle
+gather, and the FE fused pass (:mod:`fem.fused`) sums chunk by chunk in a fixed order, so the
+state after a step is bit for bit the same whatever the thread count
+(``tests/sph/test_sph_speed.py``, ``tests/fem/test_fused_force.py`` pin it). FE, idle 2-core
+machine (``python -m benchmarks fem``): baseline at 12 across t0, 5,158 cells, 1.60 ms/step
+on 1 thread, 1.26 on 2. ``threads`` given to the engine fixes the count (no measuring).
 """
 
 from __future__ import annotations
