@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from cutting import material
@@ -41,3 +43,37 @@ def block_model(nx, ny, lx, ly, mat, *, origin=(0.0, 0.0), perturb=0.0, seed=0, 
 def smooth_ramp(t, t_ramp):
     """0 → 1 over ``t_ramp`` with zero slope at both ends (½(1 − cos πt/t_ramp))."""
     return 1.0 if t >= t_ramp else 0.5 * (1.0 - np.cos(np.pi * t / t_ramp))
+
+
+def platen_bcs(m, bottom, top):
+    """Plane-strain compression between platens: the ``bottom`` nodes stuck (v = 0), the
+    ``top`` nodes' vertical velocity prescribed (a frictionless platen; the caller sets
+    ``m.v_bc[top, 1]``), both driven (their reactions do the external work)."""
+    m.prescribe(bottom, (0, 1), (0.0, 0.0))
+    m.prescribe(top, (1,), (0.0,))
+    m.driven = [top, bottom]
+
+
+def platen_compression(m, mat, H):
+    """:func:`platen_bcs` on the block ``m`` of height ``H`` (nodes at y = 0 and y = H), then
+    the model initialised. Returns (bottom, top, V0): V0 = 2e-4 × the wave speed of ``mat``,
+    the platen speed of the slow (quasi-static) compression tests."""
+    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
+    top = m.nodes_where(lambda x, y: np.abs(y - H) < 1e-12)
+    platen_bcs(m, bottom, top)
+    m.initialise()
+    return bottom, top, 2e-4 * mat.wave_speed
+
+
+def limit_load_ratio(m, top, V0, t_end, yield_stress):
+    """Press the top platen down at ``V0`` (smooth ramp over 0.3 ``t_end``) until ``t_end``:
+    the mean top pressure over the last 20 % (top reaction over the current mean width, area /
+    height of the deformed block) divided by the plane-strain limit 2σ_y/√3."""
+    loads = []
+    while m.time < t_end:
+        m.v_bc[top, 1] = -V0 * smooth_ramp(m.time, 0.3 * t_end)
+        assert m.step()
+        if m.time > 0.8 * t_end:
+            width = m.area.sum() / m.x[top, 1].mean()
+            loads.append(-m.reaction[top, 1].sum() / width)
+    return float(np.mean(loads)) / (2 * yield_stress / math.sqrt(3))

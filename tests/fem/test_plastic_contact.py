@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.fem.helpers import al, block_model, smooth_ramp
+from tests.fem.helpers import al, block_model, limit_load_ratio, platen_compression, smooth_ramp
 
 pytestmark = pytest.mark.fem
 
@@ -20,22 +20,9 @@ def _compression(bbar, *, n=8, strain=0.015):
              critical_tearing=None)
     H = 1e-3
     m = block_model(n, n, H, H, mat, perturb=0.2, seed=3, bbar=bbar, cfl=0.5)
-    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
-    top = m.nodes_where(lambda x, y: np.abs(y - H) < 1e-12)
-    m.prescribe(bottom, (0, 1), (0.0, 0.0))
-    m.prescribe(top, (1,), (0.0,))
-    m.driven = [top, bottom]
-    m.initialise()
-    V0 = 2e-4 * mat.wave_speed
+    bottom, top, V0 = platen_compression(m, mat, H)
     t_end = strain * H / V0 / 0.85
-    loads = []
-    while m.time < t_end:
-        m.v_bc[top, 1] = -V0 * smooth_ramp(m.time, 0.3 * t_end)
-        assert m.step()
-        if m.time > 0.8 * t_end:
-            width = m.area.sum() / m.x[top, 1].mean()
-            loads.append(-m.reaction[top, 1].sum() / width)
-    return float(np.mean(loads)) / (2 * SY / math.sqrt(3)), m
+    return limit_load_ratio(m, top, V0, t_end, SY), m
 
 
 def test_plane_strain_limit_load_without_locking():

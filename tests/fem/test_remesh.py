@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.fem.helpers import al, block_model, smooth_ramp
+from tests.fem.helpers import al, block_model, limit_load_ratio, platen_compression
 
 pytestmark = pytest.mark.fem
 
@@ -102,22 +102,9 @@ def _compression_on(msh, bbar, strain=0.015):
     nc = msh.topology.index_map(2).size_local
     m = ExplicitModel(msh, np.zeros(nc, dtype=np.int64), [material_row(mat, plastic=True)],
                       {"plasticity": {}}, cfl=0.5, bbar=bbar)
-    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
-    top = m.nodes_where(lambda x, y: np.abs(y - H) < 1e-12)
-    m.prescribe(bottom, (0, 1), (0.0, 0.0))
-    m.prescribe(top, (1,), (0.0,))
-    m.driven = [top, bottom]
-    m.initialise()
-    V0 = 2e-4 * mat.wave_speed
+    bottom, top, V0 = platen_compression(m, mat, H)
     t_end = strain * H / V0 / 0.85
-    loads = []
-    while m.time < t_end:
-        m.v_bc[top, 1] = -V0 * smooth_ramp(m.time, 0.3 * t_end)
-        assert m.step()
-        if m.time > 0.8 * t_end:
-            width = m.area.sum() / m.x[top, 1].mean()
-            loads.append(-m.reaction[top, 1].sum() / width)
-    return float(np.mean(loads)) / (2 * SY / math.sqrt(3)), m
+    return limit_load_ratio(m, top, V0, t_end, SY), m
 
 
 def test_locking_test_passes_on_a_remeshed_mesh():

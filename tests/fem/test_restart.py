@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.fem.helpers import al, block_model, smooth_ramp
+from tests.fem.helpers import al, block_model, platen_bcs, platen_compression, smooth_ramp
 
 pytestmark = pytest.mark.fem
 
@@ -28,13 +28,7 @@ def _run(remesh_at):
     mat = al(yield_stress=SY, hardening_coefficient=0.0, luders_strain=0.0, poisson_ratio=0.49,
              critical_tearing=None)
     m = block_model(8, 8, H, H, mat, perturb=0.2, seed=3)
-    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
-    top = m.nodes_where(lambda x, y: np.abs(y - H) < 1e-12)
-    m.prescribe(bottom, (0, 1), (0.0, 0.0))
-    m.prescribe(top, (1,), (0.0,))
-    m.driven = [top, bottom]
-    m.initialise()
-    V0 = 2e-4 * mat.wave_speed
+    bottom, top, V0 = platen_compression(m, mat, H)
     t_end = 0.015 * H / V0 / 0.85
     loads, worst, report = [], 0.0, None
     while m.time < t_end:
@@ -46,9 +40,7 @@ def _run(remesh_at):
             def setup(new, bundle, sets=sets):
                 bt = new.nodes_of_facets(bundle.facet_tags.find(BOTTOM_TAG))
                 tp = new.nodes_of_facets(bundle.facet_tags.find(TOP_TAG))
-                new.prescribe(bt, (0, 1), (0.0, 0.0))
-                new.prescribe(tp, (1,), (0.0,))
-                new.driven = [tp, bt]
+                platen_bcs(new, bt, tp)
                 sets.update(top=tp, bottom=bt)
 
             m.v_bc[top, 1] = -V0 * smooth_ramp(m.time, 0.3 * t_end)

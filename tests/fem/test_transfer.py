@@ -8,7 +8,7 @@ domain and nothing else.
 import numpy as np
 import pytest
 
-from tests.fem.helpers import al, block_model, smooth_ramp
+from tests.fem.helpers import al, block_model, platen_compression, smooth_ramp
 
 pytestmark = pytest.mark.fem
 
@@ -117,13 +117,7 @@ def compressed_block(n, strain=0.02):
     bottom nodes)."""
     mat = al()
     m = block_model(n, n, H, H, mat, perturb=0.2, seed=3)
-    bottom = m.nodes_where(lambda x, y: np.abs(y) < 1e-12)
-    top = m.nodes_where(lambda x, y: np.abs(y - H) < 1e-12)
-    m.prescribe(bottom, (0, 1), (0.0, 0.0))
-    m.prescribe(top, (1,), (0.0,))
-    m.driven = [top, bottom]
-    m.initialise()
-    V0 = 2e-4 * mat.wave_speed
+    bottom, top, V0 = platen_compression(m, mat, H)
     t_end = strain * H / V0 / 0.85
     while m.time < t_end:
         m.v_bc[top, 1] = -V0 * smooth_ramp(m.time, 0.3 * t_end)
