@@ -110,3 +110,30 @@ class ThreadChooser:
         return {"rule": "measured", "candidates": self.candidates, "chosen": self.chosen,
                 "checks": self.checks,
                 "ms_per_step": {str(t): 1e3 * s for t, s in self.median_s.items()}}
+
+
+class ChosenThreads:
+    """Mixed into an engine that steps on numba threads (:class:`sph.engine.Simulation`,
+    :class:`fem.model.ExplicitModel`): it holds ``_chooser`` (a :class:`ThreadChooser`, or None
+    for a fixed count) and ``_threads`` (the count of the current step)."""
+
+    _chooser: ThreadChooser | None = None
+    _threads: int = 1
+
+    @property
+    def threads(self) -> int:
+        """Threads of the steps: the fixed count, or the :class:`ThreadChooser`'s choice;
+        setting it fixes the count (no more measuring)."""
+        return self._chooser.chosen if self._chooser is not None else self._threads
+
+    @threads.setter
+    def threads(self, value: int):
+        self._chooser = None
+        self._threads = int(value)
+
+    def thread_report(self) -> dict:
+        """How the thread count was chosen (:meth:`ThreadChooser.report`, or ``{"rule":
+        "fixed", "chosen": n}``)."""
+        if self._chooser is None:
+            return {"rule": "fixed", "chosen": self._threads}
+        return self._chooser.report()

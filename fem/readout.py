@@ -6,28 +6,11 @@ from __future__ import annotations
 import numpy as np
 
 from cutting.results import ENERGY_TERMS, balance_error
+from cutting.threads import ChosenThreads
 
 
-class Readout:
+class Readout(ChosenThreads):
     """Mixed into :class:`fem.model.ExplicitModel` (reads its state arrays, energies, table)."""
-
-    @property
-    def threads(self) -> int:
-        """Threads of the fused pass: the fixed count, or the
-        :class:`~cutting.threads.ThreadChooser`'s current choice; setting it fixes it."""
-        return self._chooser.chosen if self._chooser is not None else self._threads
-
-    @threads.setter
-    def threads(self, value: int):
-        self._chooser = None
-        self._threads = int(value)
-
-    def thread_report(self) -> dict:
-        """How the thread count was chosen (:meth:`cutting.threads.ThreadChooser.report`, or
-        the fixed count)."""
-        if self._chooser is None:
-            return {"rule": "fixed", "chosen": self._threads}
-        return self._chooser.report()
 
     def energies(self) -> dict:
         """Energy terms [J/m] of the result format at :attr:`energy_time`: the model's own

@@ -38,7 +38,7 @@ import numpy as np
 from cutting.contact import contact_stiffness
 from cutting.laws import M_C, M_RHO, N_MAT_COLS, material_row
 from cutting.results import balance_error
-from cutting.threads import ThreadChooser
+from cutting.threads import ChosenThreads, ThreadChooser
 
 from . import physics as ph
 from .effects import PHASES, TABLE
@@ -86,7 +86,7 @@ def cfl_step(cfl: float, h, c, vmax: float) -> float:
     return cfl * float(np.min(np.asarray(h, float) / (np.asarray(c, float) + vmax)))
 
 
-class Simulation:
+class Simulation(ChosenThreads):
     """Particles of all bodies, the effects switched on and the step that advances them.
 
     ``tool_geometry``: packed outline (:meth:`cutting.Tool.geometry`) for tool contact;
@@ -177,24 +177,6 @@ class Simulation:
         self._compute_forces(self.dt, first=True)
         self.E0 = self.kinetic_energy() + self.elastic_energy()
         self._dt_prev = None
-
-    @property
-    def threads(self) -> int:
-        """Threads of the steps: the fixed count, or the :class:`~cutting.threads.ThreadChooser`'s
-        choice; setting it fixes the count (no more measuring)."""
-        return self._chooser.chosen if self._chooser is not None else self._threads
-
-    @threads.setter
-    def threads(self, value: int):
-        self._chooser = None
-        self._threads = int(value)
-
-    def thread_report(self) -> dict:
-        """How the thread count was chosen (:meth:`cutting.threads.ThreadChooser.report`, or
-        ``{"rule": "fixed", "chosen": n}``)."""
-        if self._chooser is None:
-            return {"rule": "fixed", "chosen": self._threads}
-        return self._chooser.report()
 
     def stable_dt(self, vmax: float) -> float:
         """CFL step over all bodies (:func:`cfl_step`)."""
