@@ -37,8 +37,8 @@ from studies.interleave import interleave, summarise
 #: (quick FE without element deletion: a cell inverts at 0.36 t0 of travel).
 #: 300 timed steps a variant at quick (~0.5 s idle), in 30 rounds for a median that stands
 #: the block-scale noise of a shared machine.
-LEVELS = {"quick": {"block": 10, "rounds": 30, "start_t0": 0.25, "warmup": 10},
-          "full": {"block": 5, "rounds": 30, "start_t0": 0.25, "warmup": 10}}
+LEVELS = {"quick": {"block": 10, "rounds": 30, "start_t0": 0.25, "warmup": 10, "threads": 1},
+          "full": {"block": 5, "rounds": 30, "start_t0": 0.25, "warmup": 10, "threads": 1}}
 REF = "all on"
 
 
@@ -60,6 +60,12 @@ def build_engine(scene, method: str):
     from fem.run import FEEngine
 
     return FEEngine(scene)
+
+
+def _engine_core(engine):
+    """The stepping object of an adapter: the SPH ``Simulation`` or the FE ``ExplicitModel``
+    (None for an adapter with neither, e.g. a test's stand-in)."""
+    return getattr(engine, "sim", None) or getattr(engine, "model", None)
 
 
 def _size(engine) -> int:
@@ -93,16 +99,20 @@ def advance(step, engine, t_end: float, extra: int = 0):
 
 def measure(scene, method: str, *, block: int, rounds: int, start_t0: float, warmup: int,
             only=None, build=build_engine, clock=time.perf_counter,
-            cpu_clock=time.process_time) -> dict:
+            cpu_clock=time.process_time, threads: int = 1) -> dict:
     """Interleaved per-step cost of every variant of ``scene`` for ``method`` (see module;
     ``only``: switch off only these effects; ``build(scene, method)``: the adapter; the clocks
-    of :func:`studies.interleave.interleave`)."""
+    of :func:`studies.interleave.interleave`). Every variant steps on the same fixed
+    ``threads`` (an engine left to measure its own, :mod:`cutting.threads`, could choose
+    differently per variant and time its calibration steps into the blocks)."""
     load_start = os.getloadavg()
     t_start = start_t0 * scene.t0 / scene.process.cutting_speed
     labels, engines, steppers, prep = [], {}, {}, {}
     for label, s in variants(scene, method, only):
         w0 = time.perf_counter()
         eng = build(s, method)
+        if hasattr(_engine_core(eng), "threads"):
+            _engine_core(eng).threads = threads
         w1 = time.perf_counter()
         step = stepper(eng)
         st = advance(step, eng, t_start, warmup)
@@ -121,7 +131,7 @@ def measure(scene, method: str, *, block: int, rounds: int, start_t0: float, war
         rec = {**prep[label], **stats.get(label, {"rounds": 0, "status": None})}
         if prep[label]["stopped_before_timing"]:
             rec["status"] = prep[label]["stopped_before_timing"]
-        rec["threads"] = getattr(getattr(engines[label], "sim", None), "threads", 1)
+        rec["threads"] = getattr(_engine_core(engines[label]), "threads", 1)
         out[label] = rec
     return {"method": method, "scene": scene.name, "resolution": scene.resolution.cells_across_t0,
             "block": block, "rounds": rounds, "start_t0": start_t0, "warmup": warmup,

@@ -21,6 +21,9 @@ def _check(m: dict, method: str):
         assert v["status"] is None and v["rounds"] == 2, label
         assert 0 < v["s_per_step"]["min"] <= v["s_per_step"]["median"] <= v["s_per_step"]["max"]
         assert v["advance_steps"] >= 1 and v["size"] > 0
+        # one fixed thread count for every variant: an engine measuring its own threads
+        # (cutting.threads) could differ between variants and time its calibration steps
+        assert v["threads"] == 1, label
     assert m["variants"]["all on"]["ratio"]["median"] == pytest.approx(1.0, rel=1e-12)
     assert len(m["load_start"]) == 3 and len(m["load_end"]) == 3
 
