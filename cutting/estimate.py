@@ -65,8 +65,14 @@ RESOLUTION_MAX = 4096  # the spec's bound of resolution.cells_across_t0
 # 40: 1.88e6 particle-steps/s (RATE below kept: the lead's idle figure replaces it).
 #: (floor [bytes], bytes per particle or cell) of the peak resident memory
 MEMORY = {"sph": (208.2 * 1024**2, 1.541 * 1024), "fem": (307.4 * 1024**2, 2.128 * 1024)}
+# One-thread rates re-measured after issue 12's speed-ups: the whole runs (driver and output
+# included) of `make demo` on a fresh clone of 423f99b, 2026-12-16, two cases at a time on the 2
+# cores (each capped at one thread), the medians of the complete runs' steps × count / wall:
+# SPH 1.07e6 particle-steps/s (31 runs, 0.73-1.48e6; 1-5k particles), FE 2.25e6 cell-steps/s
+# (8 runs, 1.83-2.46e6; 0.6-3k cells). The benchmarks' idle one-thread steps (python -m
+# benchmarks sph|fem) run faster: SPH 1.7e6 at 5.7k particles, FE 3.2e6 at 5.2k cells.
 #: particle-steps/s (SPH) and cell-steps/s (FE) on one thread
-RATE = {"sph": 3.92e5, "fem": 5.79e5}
+RATE = {"sph": 1.07e6, "fem": 2.25e6}
 #: the engine's real first step over its rule applied to the ideal fine cell
 DT_FACTOR = {"sph": 1.0, "fem": 0.668}
 #: real count over the area estimate: (workpiece, tool)
