@@ -64,7 +64,12 @@ RESOLUTION_MAX = 4096  # the spec's bound of resolution.cells_across_t0
 # cache's, see tests/cli/test_estimate_cli.py), the slope replaced. One-thread rate there at
 # 40: 1.88e6 particle-steps/s (RATE below kept: the lead's idle figure replaces it).
 #: (floor [bytes], bytes per particle or cell) of the peak resident memory
-MEMORY = {"sph": (208.2 * 1024**2, 1.541 * 1024), "fem": (307.4 * 1024**2, 2.128 * 1024)}
+# FE per cell re-measured after the fused pass's work arrays: NUMBA_NUM_THREADS=1 python -m
+# benchmarks.memory_bench --methods fem --resolutions 10 20 40 --steps 30 --json, 2026-12-16,
+# load 1.5: 250.6, 273.1, 360.6 MiB at 3,510 / 13,808 / 55,100 cells, fit 243.4 MiB + 2.180 KiB
+# × cells (max error 0.12 %); the floor kept (a warm numba cache), the slope replaced; one-thread
+# rate at 40 across t0: 3.18e6 cell-steps/s.
+MEMORY = {"sph": (208.2 * 1024**2, 1.541 * 1024), "fem": (307.4 * 1024**2, 2.180 * 1024)}
 # One-thread rates re-measured after issue 12's speed-ups: the whole runs (driver and output
 # included) of `make demo` on a fresh clone of 423f99b, 2026-12-16, two cases at a time on the 2
 # cores (each capped at one thread), the medians of the complete runs' steps × count / wall:
