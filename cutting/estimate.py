@@ -62,13 +62,13 @@ RESOLUTION_MAX = 4096  # the spec's bound of resolution.cells_across_t0
 # load ≈ 4: 170.3, 187.6, 260.0 MiB at 3,964 / 15,923 / 63,713 particles, fit 164.0 MiB +
 # 1.541 KiB × particles (max error 0.22 %); the floor kept (it is the machine's and the
 # cache's, see tests/cli/test_estimate_cli.py), the slope replaced. One-thread rate there at
-# 40: 1.88e6 particle-steps/s (RATE below kept: the lead's idle figure replaces it).
-#: (floor [bytes], bytes per particle or cell) of the peak resident memory
+# 40: 1.88e6 particle-steps/s (RATE: see below).
 # FE per cell re-measured after the fused pass's work arrays: NUMBA_NUM_THREADS=1 python -m
 # benchmarks.memory_bench --methods fem --resolutions 10 20 40 --steps 30 --json, 2026-12-16,
 # load 1.5: 250.6, 273.1, 360.6 MiB at 3,510 / 13,808 / 55,100 cells, fit 243.4 MiB + 2.180 KiB
 # × cells (max error 0.12 %); the floor kept (a warm numba cache), the slope replaced; one-thread
 # rate at 40 across t0: 3.18e6 cell-steps/s.
+#: (floor [bytes], bytes per particle or cell) of the peak resident memory
 MEMORY = {"sph": (208.2 * 1024**2, 1.541 * 1024), "fem": (307.4 * 1024**2, 2.180 * 1024)}
 # One-thread rates re-measured after issue 12's speed-ups: the whole runs (driver and output
 # included) of `make demo` on a fresh clone of 423f99b, 2026-12-16, two cases at a time on the 2
