@@ -4,7 +4,9 @@ For each method, the ``baseline`` resolution ladder of ``fig7`` (the same cached
 error of each run's steady Fc against one **common reference** — the Richardson-extrapolated Fc
 of the first method in :data:`REFERENCE_ORDER` whose ladder may be fitted
 (:func:`studies.fig7.fit_verdict`: FE erosion only in the asymptotic range), stated in the
-report — plotted against wall time and peak memory (log–log), and a table of the wall time
+report — plotted against wall time and peak memory (log–log; memory only where the problem's
+own part is a quarter of the peak or more, :func:`memory_worth_plotting`; with no common
+reference, the steady Fc ± 2 SE of each level against its cost instead), and a table of the wall time
 needed for 10 %, 5 % and 2 % error from a power-law fit ``error = a · time^b`` through the
 ladder (marked "extrapolated" outside the measured range). Against a common reference the error
 of a method includes its bias (e.g. what erosion removes), not only its discretisation error.
@@ -53,6 +55,27 @@ def time_to_error(times, errors, target):
     return tt, kind
 
 
+def memory_worth_plotting(ladders: dict) -> tuple[bool, str]:
+    """(plot memory?, why not). Peak memory says something about a method's cost only where
+    the problem's own part — count × the measured bytes per particle or cell of
+    :data:`cutting.estimate.MEMORY` — is at least a quarter of the peak; below that every run
+    sits at the process floor (interpreter, numba, dolfinx) and the panel would plot it."""
+    from cutting.estimate import MEMORY
+
+    shares = []
+    for m, runs in ladders.items():
+        for _, s in runs:
+            n = s.get("n_particles", s.get("n_cells"))
+            if n and s.get("peak_rss_mb"):
+                shares.append(n * MEMORY[m][1] / 1024 ** 2 / s["peak_rss_mb"])
+    if shares and max(shares) >= 0.25:
+        return True, ""
+    top = f"{100 * max(shares):.1f} %" if shares else "—"
+    return False, ("Memory is not plotted: every run sits at its process floor (the problem's "
+                   f"own part, count × bytes per particle or cell, is at most {top} of the "
+                   "peak); the peaks are in the table.")
+
+
 class AccuracyCost(Study):
     name = "accuracy_cost"
     title = "What accuracy costs: error in Fc vs wall time and memory, per method"
@@ -62,7 +85,6 @@ class AccuracyCost(Study):
         return ladder_cases(SCENES, level, self.methods)
 
     def write(self, rep, done, root, level):
-        fig, axes = plots.figure(2, 1, width=4.6)
         rows, table, headline = [], [], {}
         ref, how = reference(done)
         rep.text(f"Common reference for every method's error: {how}.")
@@ -72,25 +94,35 @@ class AccuracyCost(Study):
             rep.text("The wall time of a run that stopped at steady is the time to its steady "
                      "Fc (what a user of the rule pays), not that of the scene's whole travel.")
             rep.text()
-        for m in self.methods:
+        ladders = {m: sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()
+                              if c.method == m and s.get("status") == "complete"
+                              and s.get("steady")), key=lambda x: x[0])
+                   for m in self.methods}
+        mem_ok, mem_why = memory_worth_plotting(ladders)
+        fig, axes = plots.figure(2 if mem_ok else 1, 1, width=4.6 if mem_ok else 6.0)
+        panels = [("wall_time_s", "wall time [s]")] + (
+            [("peak_rss_mb", "peak memory [MiB]")] if mem_ok else [])
+        for m, runs in ladders.items():
+            st = plots.METHOD_STYLE[m]
+            for ax, (key, _) in zip(axes[0], panels, strict=True):
+                x = [s[key] for _, s in runs]
+                if ref is None:  # no error to plot: what each level yields for its cost
+                    fc = [s["steady"]["Fc"] / 1e3 for _, s in runs]
+                    se = [2 * (s["steady"].get("Fc_se") or 0.0) / 1e3 for _, s in runs]
+                    ax.errorbar(x, fc, yerr=se, capsize=3, **st)
+                    ax.set_xscale("log")
+                    for (n, _), xi, yi in zip(runs, x, fc, strict=True):
+                        ax.annotate(f"{n}", (xi, yi), textcoords="offset points",
+                                    xytext=(4, 4), fontsize=7)
+                else:
+                    err = [abs(s["steady"]["Fc"] - ref) / abs(ref) for _, s in runs]
+                    ax.loglog(x, np.maximum(err, 1e-6), **st)
             if ref is None:
-                rows += [[m, c.scene.resolution.cells_across_t0,
-                          s.get("n_particles", s.get("n_cells")),
-                          (s.get("steady") or {}).get("Fc", math.nan) / 1e3, None,
-                          s.get("wall_time_s"), s.get("peak_rss_mb")]
-                         for c, s in sorted(done.items(), key=lambda kv:
-                                            kv[0].scene.resolution.cells_across_t0)
-                         if c.method == m]
+                rows += [[m, n, s.get("n_particles", s.get("n_cells")), s["steady"]["Fc"] / 1e3,
+                          None, s.get("wall_time_s"), s.get("peak_rss_mb")] for n, s in runs]
                 continue
-            runs = sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()
-                           if c.method == m and s.get("status") == "complete"
-                           and s.get("steady")), key=lambda x: x[0])
             err = [abs(s["steady"]["Fc"] - ref) / abs(ref) for _, s in runs]
             wall = [s["wall_time_s"] for _, s in runs]
-            mem = [s["peak_rss_mb"] for _, s in runs]
-            st = plots.METHOD_STYLE[m]
-            axes[0, 0].loglog(wall, np.maximum(err, 1e-6), **st)
-            axes[0, 1].loglog(mem, np.maximum(err, 1e-6), **st)
             for (n, s), e in zip(runs, err, strict=True):
                 rows.append([m, n, s.get("n_particles", s.get("n_cells")), s["steady"]["Fc"] / 1e3,
                              100 * e, s["wall_time_s"], s["peak_rss_mb"]])
@@ -98,13 +130,20 @@ class AccuracyCost(Study):
                 tt, kind = time_to_error(wall, err, target)
                 table.append([m, f"{100 * target:.0f} %", tt, kind or "no estimate"])
                 headline[f"{m}_t{int(100 * target)}"] = tt
-        for ax, xl in zip(axes[0], ("wall time [s]", "peak memory [MiB]"), strict=True):
+        for ax, (_, xl) in zip(axes[0], panels, strict=True):
             ax.set_xlabel(xl)
-            ax.set_ylabel("|Fc − Fc_ref| / Fc_ref")
+            ax.set_ylabel("steady Fc [N/mm]" if ref is None else "|Fc − Fc_ref| / Fc_ref")
+            if ref is None:
+                ax.set_title("no common reference: Fc per level (bars ±2 SE; labels: cells "
+                             "across t0)", fontsize=9)
             ax.grid(alpha=0.3, which="both")
             ax.legend(fontsize=8)
-        plots.save(fig, rep.figure("accuracy_cost.png",
-                                   "Error in steady Fc against wall time and memory"))
+        if not mem_ok:
+            rep.text(mem_why)
+            rep.text()
+        caption = ("Steady Fc of each level against its wall time" if ref is None else
+                   "Error in steady Fc against wall time") + (" and memory" if mem_ok else "")
+        plots.save(fig, rep.figure("accuracy_cost.png", caption))
         rep.table("accuracy_cost_runs", ["method", "cells across t0", "particles / cells",
                                          "Fc N/mm", "error %", "wall s", "peak MiB"], rows,
                   caption="The ladder (error against the common reference)")
