@@ -21,7 +21,12 @@ from studies.runner import Case, code_version, run_cases
 
 #: Scene overrides applied to every case of a level. Quick: mass scaling ×25 (time step ×5;
 #: ρV²/σ_y = 0.023, still quasi-static) so the whole quick report fits in minutes on 2 cores.
-LEVEL_OVERRIDES = {"quick": ("effects.mass_scaling={factor = 25}",), "full": ()}
+#: the levels, cheapest first: ``quick`` (the demo, below the field's routine 10 particles
+#: across t0, mass scaling ×25), ``standard`` (10–40 across t0, mass scaling ×4: issue 12),
+#: ``full`` (the scenes as written)
+LEVELS = ("quick", "standard", "full")
+LEVEL_OVERRIDES = {"quick": ("effects.mass_scaling={factor = 25}",),
+                   "standard": ("effects.mass_scaling={factor = 4}",), "full": ()}
 
 
 #: The override by which a study's cases stop at steady (:mod:`cutting.stop`: once the chip

@@ -14,10 +14,10 @@
     cutbench animate RUN [RUN ...] [--out FILE.mp4|.gif] [--field eqps] [--fps N]
                                          a movie of the runs side by side on one time axis,
                                          the force histories under them
-    cutbench study NAME --level quick|full [--jobs N] [--executor local|dask [--scheduler ADDR]]
+    cutbench study NAME --level quick|standard|full [--jobs N] [--executor local|dask [--scheduler ADDR]]
                                          run a study's missing cases (effect_cost: and its
                                          timing benchmark) and write reports/NAME/
-    cutbench report --level quick|full   every study, then reports/README.md (the index); a study
+    cutbench report --level quick|standard|full  every study, then reports/README.md (the index); a study
                                          marked in_report = False (force_model, replicas) only
                                          via `study`
     cutbench demo                        validate and summarise every built-in scene
@@ -44,6 +44,7 @@ from cutting import scene as sc
 from cutting import theory
 from cutting.errors import SceneError
 from cutting.units import INCH, LBF_PER_IN
+from studies.base import LEVELS
 
 
 def _load(ref, args):
@@ -323,7 +324,7 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "study":
             q.add_argument("name", help="fig2, fig3, fig4, fig5, fig6, fig7, accuracy_cost, "
                                         "effect_cost, force_model, theory")
-        q.add_argument("--level", choices=("quick", "full"), default="quick")
+        q.add_argument("--level", choices=LEVELS, default="quick")
         q.add_argument("--jobs", type=int, default=1, help="cases run in parallel")
         q.add_argument("--executor", choices=("local", "dask"), default="local",
                        help="local process pool (default) or Dask distributed")

@@ -37,7 +37,7 @@ from studies.base import Study, dissipation, level_scene, stopped_note
 from studies.fig7 import SCENES
 from studies.runner import Case
 
-RESOLUTION = {"quick": 6, "full": 16}
+RESOLUTION = {"quick": 6, "standard": 10, "full": 16}
 
 
 def _ms(s):

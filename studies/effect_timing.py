@@ -38,6 +38,7 @@ from studies.interleave import interleave, summarise
 #: 300 timed steps a variant at quick (~0.5 s idle), in 30 rounds for a median that stands
 #: the block-scale noise of a shared machine.
 LEVELS = {"quick": {"block": 10, "rounds": 30, "start_t0": 0.25, "warmup": 10, "threads": 1},
+          "standard": {"block": 10, "rounds": 30, "start_t0": 0.25, "warmup": 10, "threads": 1},
           "full": {"block": 5, "rounds": 30, "start_t0": 0.25, "warmup": 10, "threads": 1}}
 REF = "all on"
 

@@ -23,7 +23,7 @@ from studies.base import Study, dissipation, level_scene, percent
 from studies.frames import draw, last_frame, triangle_quality
 from studies.runner import Case
 
-RESOLUTION = {"quick": 6, "full": 24}
+RESOLUTION = {"quick": 6, "standard": 12, "full": 24}
 #: the SPH separation models run beside FE element death, as scene overrides of fig2-death-low
 SPH_MODELS = {"material": ('separation.model="material"',),
               "cut_line": ('separation.model="cut_line"',),

@@ -26,6 +26,7 @@ from studies.runner import Case
 #: quick: SPH at 6 / 9 / 12 across t0 (the separation issue's acceptance ladder; 12 is above
 #: the field's routine 10), FE at 4 / 6 / 9 (erosion is not fitted at these resolutions anyway)
 LADDERS = {"quick": {"sph": (6, 9, 12), "fem": (4, 6, 9)},
+           "standard": {"sph": (10, 20, 40), "fem": (10, 20, 40)},
            "full": {"sph": (8, 12, 18, 27), "fem": (8, 12, 18, 27)}}
 QUANTITIES = (("Fc", "N/mm", 1e-3), ("Ft", "N/mm", 1e-3), ("M", "N·m/m", 1.0))
 

@@ -56,7 +56,7 @@ BASE = "baseline"
 #: uncut chip thicknesses [in]; no two differ by a power of two (module doc)
 T0_IN = (0.002, 0.0045, 0.0095, 0.020)
 RAKES_DEG = (-30, -10, 10, 30)
-RES = {"quick": 4, "full": 12}
+RES = {"quick": 4, "standard": 8, "full": 12}
 MIN_POINTS = 3
 #: Groover, *Fundamentals of Modern Manufacturing*, the table of specific energy for sharp tools
 #: at t0 = 0.25 mm: aluminium and its alloys 0.7–0.8 N·m/mm³ (measured cuts: they include the

@@ -35,7 +35,7 @@ from studies.runner import Case
 BASE = "baseline"
 #: λ of the replicas: 1 is the fig7 scene (run to the whole travel here, see :func:`_scene`)
 FACTORS = (1.0, 1.1, 1.2, 1.3)
-RESOLUTIONS = {"quick": (6, 9, 12), "full": (10, 20, 40)}
+RESOLUTIONS = {"quick": (6, 9, 12), "standard": (10, 14, 20), "full": (10, 20, 40)}
 
 
 def _scene(level: str, n: int, lam: float):

@@ -69,7 +69,7 @@ class Fig3(Study):
     title = "Fig. 3 — SPH cutting at three rake angles and three depths of cut"
     figure = ("Fig. 3: SPH simulation of cutting Aluminum 6061-T6 at various rake angles and "
               "feeds (sometimes referred to as depth of cut).")
-    RES = {"quick": 6, "full": 20}
+    RES = {"quick": 6, "standard": 10, "full": 20}
 
     def cases(self, level):
         out = []
@@ -120,7 +120,7 @@ class Fig4(Study):
     name = "fig4"
     title = "Fig. 4 — −45° rake: plastic strain and cleavage lines, stabilisation on and off"
     figure = ("Fig. 4: SPH simulation of cutting of Al 6061-T6 at a rake angle of −45°.")
-    RES = {"quick": 6, "full": 20}
+    RES = {"quick": 6, "standard": 10, "full": 20}
     VARIANTS = (("conservative smoothing on, artificial stress off", []),
                 ("both off", ["sph.effects.conservative_smoothing=false"]),
                 ("both on", ["sph.effects.artificial_stress=true"]),
@@ -170,7 +170,7 @@ class Refinement(Study):
     """Figs. 5 and 6: the same scene at three resolutions."""
 
     scene_name = ""
-    RES = {"quick": (4, 6, 8), "full": (10, 20, 40)}
+    RES = {"quick": (4, 6, 8), "standard": (10, 15, 20), "full": (10, 20, 40)}
 
     def cases(self, level):
         return [Case(level_scene(self.scene_name, level, n), "sph", f"{n} across t0")

@@ -1,4 +1,4 @@
-"""Which studies' cases stop at steady (:mod:`cutting.stop`), at both levels.
+"""Which studies' cases stop at steady (:mod:`cutting.stop`), at every level.
 
 On (the default of :func:`studies.base.level_scene`): fig3, fig5, fig6 (chip pictures at the
 end of each run, which the rule allows only once the chip has formed; a stopped panel shows its
@@ -15,12 +15,13 @@ position) and fig4 (cleavage lines counted over the substrate the scene's travel
 import pytest
 
 from cutting import scene as sc
+from studies.base import LEVELS
 from studies.registry import studies
 
 WHOLE_TRAVEL = {"fig2", "fig4", "replicas"}
 
 
-@pytest.mark.parametrize("level", ["quick", "full"])
+@pytest.mark.parametrize("level", LEVELS)
 def test_study_cases_stop_at_steady_except_where_the_figure_needs_the_whole_travel(level):
     for name, study in studies().items():
         if name == "theory":  # its cases are those of the other studies

@@ -1,0 +1,33 @@
+"""The study levels (:data:`studies.base.LEVELS`): every study has cases at each, and the
+``standard`` level sits where issue 12 puts it."""
+
+import pytest
+
+from studies.base import LEVELS
+from studies.registry import studies
+
+
+@pytest.mark.parametrize("level", LEVELS)
+def test_every_study_has_cases_at_every_level(level):
+    """Problem: ``Study.cases(level)`` for every registered study and every level returns at
+    least one case (no level a study does not know: a KeyError would reach the user)."""
+    for name, st in studies().items():
+        assert st.cases(level), (name, level)
+
+
+def test_standard_level_resolutions_and_mass_scaling():
+    """Problem: issue 12's standard level — fig7 (and accuracy_cost, the same ladder) at 10 / 20 /
+    40 cells across t0 for both methods, fig3–fig6 at 10–20, mass scaling ×4 in every case
+    that the quick level scales (×25); full: no mass scaling."""
+    reg = studies()
+    res = {(c.method, c.scene.resolution.cells_across_t0) for c in reg["fig7"].cases("standard")}
+    assert res == {(m, n) for m in ("sph", "fem") for n in (10, 20, 40)}
+    for name in ("fig3", "fig4", "fig5", "fig6"):
+        ns = {c.scene.resolution.cells_across_t0 for c in reg[name].cases("standard")}
+        assert ns and min(ns) >= 10 and max(ns) <= 20, (name, ns)
+    for name, st in reg.items():
+        quick = {c.scene.effects.get("mass_scaling", {}).get("factor") for c in st.cases("quick")}
+        std = {c.scene.effects.get("mass_scaling", {}).get("factor") for c in st.cases("standard")}
+        full = {c.scene.effects.get("mass_scaling", {}).get("factor") for c in st.cases("full")}
+        assert std <= ({4} | (quick - {25})), (name, quick, std)
+        assert 25 not in full, (name, full)
