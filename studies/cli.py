@@ -17,6 +17,7 @@
     cutbench study NAME --level quick|standard|full [--jobs N] [--executor local|dask [--scheduler ADDR]]
                                          run a study's missing cases (effect_cost: and its
                                          timing benchmark) and write reports/NAME/
+                                         (reports/LEVEL/NAME/ for standard and full)
     cutbench report --level quick|standard|full  every study, then reports/README.md (the index); a study
                                          marked in_report = False (force_model, replicas) only
                                          via `study`
@@ -44,7 +45,7 @@ from cutting import scene as sc
 from cutting import theory
 from cutting.errors import SceneError
 from cutting.units import INCH, LBF_PER_IN
-from studies.base import LEVELS
+from studies.base import LEVELS, reports_folder
 
 
 def _load(ref, args):
@@ -218,6 +219,7 @@ def cmd_study(args) -> int:
         raise SceneError(f"unknown study (studies: {', '.join(reg)})", key=args.name,
                          file="study")
     st = reg[args.name]
+    args.reports = args.reports or reports_folder(args.level)
     if args.report_only:
         head = report_study(st, args.level, root=args.cache, reports=args.reports)
     else:
@@ -231,6 +233,7 @@ def cmd_study(args) -> int:
 def cmd_report(args) -> int:
     from studies.report import build_all
 
+    args.reports = args.reports or reports_folder(args.level)
     with _executor(args) as factory:
         build_all(args.level, jobs=args.jobs, root=args.cache, reports=args.reports,
                   report_only=args.report_only, executor=factory)
@@ -332,7 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="a running Dask scheduler (tcp://host:port); without it --executor "
                             "dask starts a LocalCluster of --jobs workers")
         q.add_argument("--cache", default="runs/cache", help="result cache (default runs/cache)")
-        q.add_argument("--reports", default="reports", help="report folder (default reports)")
+        q.add_argument("--reports", default=None,
+                       help="report folder (default: reports for quick, reports/LEVEL else)")
         q.add_argument("--report-only", action="store_true",
                        help="write the report from cached results, run nothing")
         q.set_defaults(fn=cmd_study if name == "study" else cmd_report)

@@ -9,11 +9,12 @@ other measurements and writes its folder."""
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
 
-from studies.base import report_study, run_study
+from studies.base import LEVELS, report_study, reports_folder, run_study
 from studies.registry import studies
 from studies.runner import run_cases
 
@@ -53,6 +54,11 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
     for name, st in skipped.items():
         lines.append(f"| {name} | — ({st.title}; not built here: `cutbench study {name} "
                      f"--level {level}`) | [{name}/README.md]({name}/README.md) |")
+    others = [lv for lv in LEVELS if lv != level]
+    links = [f"[{lv}]({os.path.relpath(Path(reports_folder(lv)) / 'README.md', reports)})"
+             for lv in others if (Path(reports_folder(lv)) / "README.md").exists()]
+    if links:
+        lines += ["", "Other levels: " + ", ".join(links) + "."]
     lines.append("")
     Path(reports).mkdir(parents=True, exist_ok=True)
     (Path(reports) / "README.md").write_text("\n".join(lines))

@@ -31,3 +31,16 @@ def test_standard_level_resolutions_and_mass_scaling():
         full = {c.scene.effects.get("mass_scaling", {}).get("factor") for c in st.cases("full")}
         assert std <= ({4} | (quick - {25})), (name, quick, std)
         assert 25 not in full, (name, full)
+
+
+def test_other_levels_report_beside_the_quick_one(tmp_path, monkeypatch):
+    """Problem: ``cutbench study fig7 --level standard --report-only`` in an empty folder (no
+    cases cached: the report lists them as missing and runs nothing) writes
+    ``reports/standard/fig7/README.md``, not over the quick level's ``reports/fig7``."""
+    from studies import cli
+
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["study", "fig7", "--level", "standard", "--report-only"]) == 0
+    text = (tmp_path / "reports" / "standard" / "fig7" / "README.md").read_text()
+    assert "Cases without results" in text
+    assert not (tmp_path / "reports" / "fig7").exists()
