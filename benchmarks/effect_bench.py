@@ -9,7 +9,7 @@ variant: the median process CPU time and wall time per step with their quartiles
 cost relative to all on (paired per round) with its quartiles; the machine load
 (``os.getloadavg``) at the start and the end of each engine's measurement.
 
-    python -m benchmarks effects [--json] [--methods sph fem] [--level quick|full]
+    python -m benchmarks effects [--json] [--methods sph fem] [--level quick|standard|full]
         [--resolution N] [--block K] [--rounds R] [--start T0S] [--warmup W] [--effects A,B]
 
 ``--json`` prints the measurement as JSON instead of the table, in the format the study stores

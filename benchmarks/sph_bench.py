@@ -19,7 +19,7 @@ effect-off table or the memory figure (``--effects-at 0``, ``--memory-at 0``); `
 prints one JSON object (``{"benchmark", "threads", "throughput": [...], "effects_off",
 "memory", "cutting": [...], "load", "machine"}``) instead of the table; ``--cutting 0`` skips
 the cutting scene. The block cases fix the thread count (``sim.threads``): the engine's own
-choice is measured in the cutting rows (``auto_threads``).
+choice (:mod:`cutting.threads`) is reported in the cutting rows (``auto_threads``).
 """
 
 from __future__ import annotations

@@ -97,6 +97,11 @@ SUMMARY_FIELDS: dict[str, tuple[str, str]] = {
     "travel_saved": ("m", "the scene's travel not run because the run stopped at steady "
                           "(0 otherwise); travel_saved_fraction: the same over the travel"),
     "stop_rule": ("", "the stop-at-steady options in force and the rule's last verdict"),
+    "chip_formed_travel": ("m", "the travel before which the run never stops at steady (the "
+                                "chip-formed rule of cutting.stop)"),
+    "threads": ("", "numba threads of the steps (the count chosen, cutting.threads)"),
+    "thread_choice": ("", "how the thread count was chosen: 'fixed', or 'measured' with the "
+                          "median ms per step of each candidate"),
     "load_readings": ("", "what the two readings of the tool loads are for this run "
                           "(clamp: the headline Fc, Ft, M; contact: the _contact columns)"),
     "energy": ("J/m", "final value of each energy term and 'balance_error' (fraction of "

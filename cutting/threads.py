@@ -2,13 +2,15 @@ r"""How many threads a compiled step uses (the SPH step, the FE fused pass): mea
 run's own steps, not a fixed rule. One chooser, both engines.
 
 Whether a second thread pays depends on the particle count, the effects, the machine and what
-else runs on it. Measured on the 2-core development machine (December, issue 12): the
-baseline at 12 across t0 (5,730 particles), load 0.7, 300 steps: 3.3 ms/step on 1 thread,
-1.58 ms on 2 (2.1×) — the old fixed rule (one thread per 8000 particles) gave it one thread,
-and one up to 16k particles; with other processes busy on the cores (load 1.7–5), the
-calibration below measured 12.8 ms/step on 1 thread against 169 ms on 2 at 12 across t0, and
-10.5 against 170 ms at 16 (10,190 particles): every parallel region then waits for a scheduler
-time slice of its second thread. No particle count separates the two cases, so the
+else runs on it. Measured on the 2-core development machine (December, issue 12): the baseline
+at 12 across t0 (5,730 particles), 300 steps: 3.3 ms/step on 1 thread, 1.58 ms on 2 (2.1×) at
+load 0.7 in one measurement, 3.36 and 1.87 ms (1.8×) in the idle benchmark of the issue's note
+(``python -m benchmarks sph``; the two-thread time varies by ~30 % from run to run on this VM,
+the one-thread time by a few %) — the old fixed rule (one thread per 8000 particles) gave it
+one thread, and one up to 16k particles; with other processes busy on the cores (load 1.7–5),
+the calibration below measured 12.8 ms/step on 1 thread against 169 ms on 2 at 12 across t0,
+and 10.5 against 170 ms at 16 (10,190 particles): every parallel region then waits for a
+scheduler time slice of its second thread. No particle count separates the two cases, so the
 :class:`ThreadChooser` times the run's steps:
 
 * **calibration** — the first ``2 · (warm + samples)`` steps cycle through the candidates
@@ -33,6 +35,7 @@ from __future__ import annotations
 
 import os
 import statistics
+import time
 
 import numba
 
@@ -130,6 +133,18 @@ class ChosenThreads:
     def threads(self, value: int):
         self._chooser = None
         self._threads = int(value)
+
+    def _timed_step(self, body, *args):
+        """One step ``body(*args)`` on the thread count the chooser gives it, its wall time
+        recorded for the chooser (a fixed count: just the step)."""
+        chooser = self._chooser
+        if chooser is None:
+            return body(*args)
+        self._threads = chooser.threads_for_step()
+        wall0 = time.perf_counter()
+        out = body(*args)
+        chooser.record(self._threads, time.perf_counter() - wall0)
+        return out
 
     def thread_report(self) -> dict:
         """How the thread count was chosen (:meth:`ThreadChooser.report`, or ``{"rule":

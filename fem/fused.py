@@ -27,8 +27,9 @@ each node gathers its cells' forces in cell order (:func:`node_cells`, :func:`ga
 no two threads write the same entry, and the result is the same, bit for bit, on any number
 of threads. (A call per cell instead of per chunk costs ~0.2 µs a cell in numba's reference
 counting of the arrays it is handed; a chunk amortises it.) Threads: ``threads`` of
-:class:`fem.model.ExplicitModel` (1 by default). Dead cells get no gradient and a zero force
-(their ``sig_force`` is zero, as the assembled form integrates it). Only the owned cells
+:class:`fem.model.ExplicitModel` (by default measured on the run's steps,
+:mod:`cutting.threads`). Dead cells get no gradient and a zero force (their ``sig_force`` is
+zero, as the assembled form integrates it). Only the owned cells
 ``c < n_force`` add force; in parallel (MPI) the caller completes the ghost nodes
 (:meth:`fem.forms.ForceForms.complete`).
 Tests: ``tests/fem/test_fused_force.py`` (equal to the assembled form and the Expression).

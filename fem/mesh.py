@@ -60,6 +60,15 @@ def scene_mesh(scene, comm=None) -> MeshBundle:
     return MeshBundle(data.mesh, data.cell_tags, data.facet_tags)
 
 
+def cell_bodies(bundle: MeshBundle) -> np.ndarray:
+    """The body of every local cell (owned + ghost) of ``bundle``: its cell tag,
+    :data:`WORKPIECE` where it has none."""
+    im = bundle.mesh.topology.index_map(2)
+    body = np.full(im.size_local + im.num_ghosts, WORKPIECE, dtype=np.int64)
+    body[bundle.cell_tags.indices] = bundle.cell_tags.values
+    return body
+
+
 def _even(n: float) -> int:
     """The nearest even count ≥ 2 (blossom full-quad recombination needs even boundaries)."""
     return max(2, 2 * int(round(n / 2.0)))

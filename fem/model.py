@@ -22,8 +22,6 @@ completed with ``scatter_reverse``, reductions over owned entries. Only serial r
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from mpi4py import MPI  # first: the dolfinx wheel needs libmpi loaded
 
@@ -310,14 +308,7 @@ class ExplicitModel(Readout):
         """One central-difference step; returns False when a cell has inverted (then
         :attr:`distortion` holds the record and the state is that of the inverted geometry,
         forces and stress of the previous step: all finite)."""
-        chooser = self._chooser
-        if chooser is not None:
-            self._threads = chooser.threads_for_step()
-            wall0 = time.perf_counter()
-        ok = self._step(dt)
-        if chooser is not None:
-            chooser.record(self._threads, time.perf_counter() - wall0)
-        return ok
+        return self._timed_step(self._step, dt)  # threads: cutting.threads.ChosenThreads
 
     def _step(self, dt):
         if dt is None:

@@ -41,10 +41,7 @@ def remesh_engine(engine):
         tags[fmesh.CLAMP] = info["clamp"]
     bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags)
     t_mesh = time.perf_counter() - t0
-    msh = bundle.mesh
-    nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
-    new_body = np.ones(nc, dtype=np.int64)
-    new_body[bundle.cell_tags.indices] = bundle.cell_tags.values
+    new_body = fmesh.cell_bodies(bundle)
     out = {}
 
     def setup(new, bundle):

@@ -33,6 +33,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import kernels as K
+from . import mesh as fmesh
 from . import transfer as TR
 from .model import ExplicitModel
 
@@ -108,11 +109,9 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
 
     t_start = time.perf_counter()
     msh = bundle.mesh
-    nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
+    body = fmesh.cell_bodies(bundle)
     if pairs is None:
-        pairs = [(np.flatnonzero(model.alive), np.arange(nc))]
-    body = np.ones(nc, dtype=np.int64)
-    body[bundle.cell_tags.indices] = bundle.cell_tags.values
+        pairs = [(np.flatnonzero(model.alive), np.arange(len(body)))]
     model.inspect()  # areas on the current geometry
     nodal, pts = pack(model, extra_nodal)
     old = np.concatenate([np.asarray(o) for o, _ in pairs])
@@ -121,7 +120,7 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
                               model.mat_id[old])
     eq_old = float(model.eqps[old].max()) if len(model.eqps) else 0.0
     new_nodal = np.zeros((msh.geometry.x.shape[0], nodal.shape[1]))
-    new_pts = np.zeros((nc,) + pts.shape[1:])
+    new_pts = np.zeros((len(body),) + pts.shape[1:])
     for old_cells, new_cells in pairs:
         n_k, p_k = TR.transfer(model.mesh, old_cells, msh, nodal, pts, new_cells)
         mine = np.unique(np.asarray(msh.geometry.dofmaps[0])[np.asarray(new_cells)])
@@ -132,7 +131,8 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
         criterion_cells = new_pts[..., 8].mean(axis=1) >= 0.5
     new = ExplicitModel(msh, body - 1, materials, model.effects, cfl=model.cfl, bbar=model.bbar,
                         friction=model.friction, criterion_cells=criterion_cells,
-                        fused=model.fused)
+                        fused=model.fused,
+                        threads=None if model._chooser is not None else model._threads)
     new.v[:] = new_nodal[:, 0:2]
     new.a[:] = new_nodal[:, 2:4]
     new.sig[:] = new_pts[..., :4]
@@ -165,7 +165,7 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     new._pending = model._pending  # work, friction and penalty energy pending for t_{n+1}
     report = Report(k_old, k_new, e_old, e_new, m_old, float(new.cell_mass.sum()), m_interp,
                     eq_old,
-                    float(eqps.max()) if len(new.eqps) else 0.0, len(old), nc)
+                    float(eqps.max()) if len(new.eqps) else 0.0, len(old), len(body))
     new.energy.remesh += report.energy_lost
     report.wall_s = time.perf_counter() - t_start
     return new, new_nodal[:, 4:], report

@@ -85,9 +85,7 @@ def build(scene, *, fused: bool = True):
     fx = scene.effects_for("fem")
     bundle = fmesh.scene_mesh(scene)
     msh = bundle.mesh
-    nc = msh.topology.index_map(2).size_local + msh.topology.index_map(2).num_ghosts
-    body = np.full(nc, fmesh.WORKPIECE, dtype=np.int64)
-    body[bundle.cell_tags.indices] = bundle.cell_tags.values
+    body = fmesh.cell_bodies(bundle)
     model = ExplicitModel(msh, np.where(body == fmesh.TOOL, 1, 0), material_rows(scene), fx,
                           cfl=scene.fem.cfl, friction=scene.process.friction,
                           criterion_cells=criterion_cells(scene, msh, body), fused=fused)

@@ -29,7 +29,6 @@ true mass, ``minert`` inertial mass f·m; ``rho`` [kg/m³] true density (continu
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numba
@@ -206,11 +205,10 @@ class Simulation(ChosenThreads):
                 hook(self, dtc)
 
     def step(self):
-        """Advance one leapfrog step."""
-        chooser = self._chooser
-        if chooser is not None:
-            self._threads = chooser.threads_for_step()
-            wall0 = time.perf_counter()
+        """Advance one leapfrog step (threads: :meth:`~cutting.threads.ChosenThreads._timed_step`)."""
+        self._timed_step(self._step)
+
+    def _step(self):
         if numba.get_num_threads() != self._threads:
             numba.set_num_threads(self._threads)
         dt = self.dt
@@ -229,8 +227,6 @@ class Simulation(ChosenThreads):
         self.steps += 1
         self._dt_prev = dt
         self.dt = self.stable_dt(vmax)
-        if chooser is not None:
-            chooser.record(self._threads, time.perf_counter() - wall0)
 
     # -- read-out -------------------------------------------------------------------------------
     def kinetic_energy(self) -> float:

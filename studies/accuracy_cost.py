@@ -117,15 +117,22 @@ class AccuracyCost(Study):
                 else:
                     err = [abs(s["steady"]["Fc"] - ref) / abs(ref) for _, s in runs]
                     ax.loglog(x, np.maximum(err, 1e-6), **st)
-            if ref is None:
-                rows += [[m, n, s.get("n_particles", s.get("n_cells")), s["steady"]["Fc"] / 1e3,
-                          None, s.get("wall_time_s"), s.get("peak_rss_mb")] for n, s in runs]
+            if ref is None:  # every run of the ladder, with its status (and no error)
+                rows += [[m, c.scene.resolution.cells_across_t0,
+                          s.get("n_particles", s.get("n_cells")),
+                          (s.get("steady") or {}).get("Fc", math.nan) / 1e3, None,
+                          s.get("wall_time_s"), s.get("peak_rss_mb"),
+                          s.get("status") if s.get("steady") else
+                          f"{s.get('status')}: {s.get('steady_reason', 'no steady window')}"]
+                         for c, s in sorted(done.items(), key=lambda kv:
+                                            kv[0].scene.resolution.cells_across_t0)
+                         if c.method == m]
                 continue
             err = [abs(s["steady"]["Fc"] - ref) / abs(ref) for _, s in runs]
             wall = [s["wall_time_s"] for _, s in runs]
             for (n, s), e in zip(runs, err, strict=True):
                 rows.append([m, n, s.get("n_particles", s.get("n_cells")), s["steady"]["Fc"] / 1e3,
-                             100 * e, s["wall_time_s"], s["peak_rss_mb"]])
+                             100 * e, s["wall_time_s"], s["peak_rss_mb"], s["status"]])
             for target in TARGETS:
                 tt, kind = time_to_error(wall, err, target)
                 table.append([m, f"{100 * target:.0f} %", tt, kind or "no estimate"])
@@ -145,7 +152,7 @@ class AccuracyCost(Study):
                    "Error in steady Fc against wall time") + (" and memory" if mem_ok else "")
         plots.save(fig, rep.figure("accuracy_cost.png", caption))
         rep.table("accuracy_cost_runs", ["method", "cells across t0", "particles / cells",
-                                         "Fc N/mm", "error %", "wall s", "peak MiB"], rows,
+                                         "Fc N/mm", "error %", "wall s", "peak MiB", "status"], rows,
                   caption="The ladder (error against the common reference)")
         rep.table("time_to_error", ["method", "error in Fc", "wall time s", "how"], table,
                   caption="Wall time to reach a given error in Fc (power-law fit of the ladder)")

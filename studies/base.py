@@ -25,6 +25,8 @@ from studies.runner import Case, code_version, run_cases
 #: across t0, mass scaling ×25), ``standard`` (10–40 across t0, mass scaling ×4: issue 12),
 #: ``full`` (the scenes as written)
 LEVELS = ("quick", "standard", "full")
+
+
 def reports_folder(level: str) -> str:
     """Where a level's reports go by default: ``reports`` for quick (the demo's, committed),
     ``reports/<level>`` for the others, so they stand beside the quick ones."""

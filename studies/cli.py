@@ -300,7 +300,7 @@ def build_parser() -> argparse.ArgumentParser:
     q.set_defaults(fn=cmd_show)
     q = sub.add_parser("run", help="simulate a scene with one method",
                        description="Simulate a scene with one method: the whole travel, unless "
-                       "the scene sets outputs.stop_at_steady = true (the studies do; "
+                       "the scene sets outputs.stop_at_steady = true (some studies do; "
                        "cutting/stop.py).")
     q.add_argument("scene", help="scene file (.toml) or built-in name")
     q.add_argument("--method", choices=fx.ENGINES, required=True)

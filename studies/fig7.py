@@ -38,10 +38,15 @@ SCENES = {"sph": "baseline", "fem": "fig2-death-low"}
 
 
 def ladder_cases(scenes: dict, level: str, methods=("sph", "fem")) -> list[Case]:
+    """The resolution ladder, every case over the scene's whole travel: a ladder compares
+    levels, so each must average the same stretch of the cut (a run stopped at steady stops
+    at its own travel, and the standard error of a run stopped when it first falls under a
+    tolerance is biased low — the "within 2 SE" verdicts and the GCI rest on it)."""
     out = []
     for m in methods:
         for n in LADDERS[level][m]:
-            out.append(Case(level_scene(scenes[m], level, n), m, f"{m} N={n}"))
+            out.append(Case(level_scene(scenes[m], level, n, stop_at_steady=False), m,
+                            f"{m} N={n}"))
     return out
 
 

@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from studies.base import LEVELS, report_study, reports_folder, run_study
+from studies.base import LEVELS, report_study
 from studies.registry import studies
 from studies.runner import run_cases
 
@@ -39,9 +39,9 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
                   name=f"report/{level}")
     for k, (name, st) in enumerate(reg.items()):
         print(f"[report {k + 1}/{len(reg)}] {name}: {st.title}", file=sys.stderr, flush=True)
-        heads[name] = (report_study(st, level, root=root, reports=reports) if report_only
-                       else run_study(st, level, jobs=jobs, root=root, reports=reports,
-                                  executor=executor))
+        if not report_only:  # its cases ran in the pool (a crashed one is not run again)
+            st.measure(level, Path(root))
+        heads[name] = report_study(st, level, root=root, reports=reports)
     lines = ["# cutbench reports", "",
              f"Level **{level}**; this build took {time.perf_counter() - t0:.0f} s (cases already "
              "in the cache are read, not rerun) with "
@@ -54,9 +54,11 @@ def build_all(level: str, *, jobs: int = 1, root="runs/cache", reports="reports"
     for name, st in skipped.items():
         lines.append(f"| {name} | — ({st.title}; not built here: `cutbench study {name} "
                      f"--level {level}`) | [{name}/README.md]({name}/README.md) |")
-    others = [lv for lv in LEVELS if lv != level]
-    links = [f"[{lv}]({os.path.relpath(Path(reports_folder(lv)) / 'README.md', reports)})"
-             for lv in others if (Path(reports_folder(lv)) / "README.md").exists()]
+    # the levels' trees: quick at the top, the others in sub-folders named by level
+    top = Path(reports) if level == "quick" else Path(reports).parent
+    others = {lv: top if lv == "quick" else top / lv for lv in LEVELS if lv != level}
+    links = [f"[{lv}]({os.path.relpath(p / 'README.md', reports)})"
+             for lv, p in others.items() if (p / "README.md").exists()]
     if links:
         lines += ["", "Other levels: " + ", ".join(links) + "."]
     lines.append("")

@@ -199,8 +199,8 @@ def _refuse_unfitting(todo: list[Case], out: dict, jobs: int, prog: StudyProgres
     share = f" to each of {jobs} parallel cases" if jobs > 1 else ""
     keep = []
     for c in todo:
-        e = estimate(c.scene, c.method)
         try:
+            e = estimate(c.scene, c.method)
             fit.check(c.scene, c.method, e, available=avail,
                       share=share, override="`cutbench run --force` runs it outside the study")
             keep.append((e.wall_s, c))

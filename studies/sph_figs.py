@@ -173,8 +173,10 @@ class Refinement(Study):
     RES = {"quick": (4, 6, 8), "standard": (10, 15, 20), "full": (10, 20, 40)}
 
     def cases(self, level):
-        return [Case(level_scene(self.scene_name, level, n), "sph", f"{n} across t0")
-                for n in self.RES[level]]
+        # the whole travel: the panels compare resolutions, which must show the same tool
+        # position (runs stopped at steady would each stop at their own travel)
+        return [Case(level_scene(self.scene_name, level, n, stop_at_steady=False), "sph",
+                     f"{n} across t0") for n in self.RES[level]]
 
     def write(self, rep, done, root, level):
         items, rows, head = [], [], {}

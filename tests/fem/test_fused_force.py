@@ -19,15 +19,16 @@ pytestmark = pytest.mark.fem
 DEATH = {"element_deletion": {"criterion": "eqps", "critical": 0.05}}
 
 
-def _stressed_block(seed=3):
-    """A 12 × 8 block of [0, 2 mm] × [0, 1 mm] of Al 6061-T6, interior nodes moved randomly by
+def _stressed_block(seed=3, nx=12, ny=8):
+    """A ``nx`` × ``ny`` (default 12 × 8) block of [0, 2 mm] × [0, 1 mm] of Al 6061-T6,
+    interior nodes moved randomly by
     up to 30 % of the spacing (a distorted mesh), deletion at cell-mean ε̄p ≥ 0.05; a state
     from three reference increments of Δt = 2 µs under ``v = (γ̇ y max(2x/W − 1, 0), 0) +
     noise``, γ̇ = 1e4 1/s, W = 2 mm, noise 0.2 % of γ̇·H (no shear on the left half, a shear
     growing to ~2 % per increment at the right edge: elastic points left, plastic right), then
     five cells killed by hand (dead: alive false, zero stress). The velocity gets a fresh
     noise."""
-    m = block_model(12, 8, 2e-3, 1e-3, al(), perturb=0.3, seed=seed, effects=DEATH)
+    m = block_model(nx, ny, 2e-3, 1e-3, al(), perturb=0.3, seed=seed, effects=DEATH)
     m.fused = False
     rng = np.random.default_rng(seed)
     gdot, H, W = 1e4, 1e-3, 2e-3
@@ -74,8 +75,8 @@ def test_fused_internal_force_equals_the_assembled_form():
     assert _rel(f, ref) <= 1e-12
 
 
-def _pair(seed=3):
-    a, b = _stressed_block(seed), _stressed_block(seed)
+def _pair(seed=3, nx=12, ny=8):
+    a, b = _stressed_block(seed, nx, ny), _stressed_block(seed, nx, ny)
     # cells about to die: put their ε̄p past the critical 0.05 (they die in this increment)
     live = np.flatnonzero(a.alive)[:3]
     for m in (a, b):
@@ -113,12 +114,14 @@ def test_fused_pass_equals_reference_gradient_and_stress_update():
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
 def test_fused_pass_is_the_same_on_one_and_two_threads():
-    """Problem: as the previous test. The fused pass on two numba threads gives bit for bit
-    the result on one (chunks own their cells; sums in chunk order; the force gathered per
-    node in cell order)."""
+    """Problem: as the previous test on a 40 × 16 block (640 cells: three chunks of
+    :data:`fem.fused.CHUNK` = 256, so the two threads share the chunks and the node gather).
+    The fused pass on two numba threads gives bit for bit the result on one (chunks own their
+    cells; sums in chunk order; the force gathered per node in cell order)."""
     from fem import fused as F
 
-    one, two, _ = _pair()
+    one, two, _ = _pair(nx=40, ny=16)
+    assert one.nc > 2 * F.CHUNK
     two.threads = 2
     for m in (one, two):
         m.fused = True

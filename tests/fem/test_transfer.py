@@ -200,8 +200,9 @@ def test_plastic_block_transfer_changes_are_reported_and_bounded(plastic_transfe
     - stored energy and the platen resultant: the transfer is exact for a stress linear in
       each old cell, so its error is of the order of the stress's departure from that, at
       most its variation within the cells, η (:func:`stress_variation`; O(h): 2.7 % at
-      n = 8, 1.4 % at 16, 0.86 % at 32). Asserted: both relative changes ≤ η, and η shrinks
-      with the mesh (η₁₆ < 0.6 η₈). Measured (two gmsh smoothing settings, n = 8/16/32):
+      n = 8, 1.4 % at 16, 0.86 % at 32). Asserted: both relative changes ≤ 0.2 η (twice the
+      worst seen over two gmsh smoothing settings, 0.09 η), and η shrinks with the mesh
+      (η₁₆ < 0.6 η₈). Measured (two gmsh smoothing settings, n = 8/16/32):
       energy 4e-4–2.4e-3 / 2e-4–5e-4 / 0.6e-4–2e-4, force 1e-4–2.7e-4 / 1.3e-4–2.2e-4 /
       0.3e-5–3.5e-5 — a tenth of η or less, but not monotone between two single meshes:
       the error depends on where the new points fall in the old cells;
@@ -212,7 +213,7 @@ def test_plastic_block_transfer_changes_are_reported_and_bounded(plastic_transfe
     r = plastic_transfers
     for n in (8, 16):
         assert r[n]["peak"] <= r[n]["bound"]
-        assert abs(r[n]["energy"]) <= r[n]["eta"]
-        assert abs(r[n]["force"]) <= r[n]["eta"]
+        assert abs(r[n]["energy"]) <= 0.2 * r[n]["eta"]
+        assert abs(r[n]["force"]) <= 0.2 * r[n]["eta"]
         assert abs(r[n]["mass"]) < 1e-5
     assert r[16]["eta"] < 0.6 * r[8]["eta"]

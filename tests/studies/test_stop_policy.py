@@ -1,12 +1,13 @@
 """Which studies' cases stop at steady (:mod:`cutting.stop`), at every level.
 
-On (the default of :func:`studies.base.level_scene`): fig3, fig5, fig6 (chip pictures at the
-end of each run, which the rule allows only once the chip has formed; a stopped panel shows its
-travel), fig7 and accuracy_cost (steady forces; accuracy_cost's wall time is then the time to a
-steady Fc), effect_cost (the change in steady Fc per effect; the per-step cost comes from its
-own benchmark), force_model (steady forces). Off: replicas (it weighs the batch-means standard
-error against the run-to-run spread, and stopping the first time the error falls below a
-tolerance biases it low), fig2 (mass lost and the deleted
+On (the default of :func:`studies.base.level_scene`): fig3 (chip pictures of nine different
+scenes at the end of each run, which the rule allows only once the chip has formed; a stopped
+panel shows its travel), effect_cost (the change in steady Fc per effect; the per-step cost comes
+from its own benchmark), force_model (steady forces). Off: the ladders — fig7, accuracy_cost
+(the same ladder) and fig5, fig6 (refinement pictures) — whose levels must average and show the
+same stretch of the cut, and whose "within 2 SE" verdicts need unbiased standard errors;
+replicas (it weighs the batch-means standard error against the run-to-run spread, and stopping
+the first time the error falls below a tolerance biases it low), fig2 (mass lost and the deleted
 chip share grow with the travel, and its movie and chips compare the methods at one tool
 position) and fig4 (cleavage lines counted over the substrate the scene's travel has passed).
 ``theory`` reads the other studies' cases. A plain scene as written does not stop.
@@ -18,7 +19,7 @@ from cutting import scene as sc
 from studies.base import LEVELS
 from studies.registry import studies
 
-WHOLE_TRAVEL = {"fig2", "fig4", "replicas"}
+WHOLE_TRAVEL = {"fig2", "fig4", "replicas", "fig5", "fig6", "fig7", "accuracy_cost"}
 
 
 @pytest.mark.parametrize("level", LEVELS)
