@@ -198,14 +198,45 @@ def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
 
 
 @njit(cache=True)
+def _vertex_side(x, seg, vtx, px, py):
+    """``(p − V)·N`` for the node ``vtx`` = V of the oriented segments ``seg``, ``N`` the sum
+    of the unit outward normals ``(e_y, −e_x)/|e|`` of the segments that start or end at V
+    (its pseudo-normal): < 0 when the point p lies inside."""
+    nx = 0.0
+    ny = 0.0
+    for j in range(seg.shape[0]):
+        if seg[j, 0] == vtx or seg[j, 1] == vtx:
+            ex = x[seg[j, 1], 0] - x[seg[j, 0], 0]
+            ey = x[seg[j, 1], 1] - x[seg[j, 0], 1]
+            L = math.sqrt(ex * ex + ey * ey)
+            if L > 0.0:
+                nx += ey / L
+                ny -= ex / L
+    return (px - x[vtx, 0]) * nx + (py - x[vtx, 1]) * ny
+
+
+@njit(cache=True)
 def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
     """Node-to-segment penalty contact of the nodes ``slaves`` against the oriented segments
     ``seg`` (ns, 2) — the live boundary facets of a body, each oriented counter-clockwise
     around its cell so that ``(e_y, −e_x)/|e|`` is the outward normal.
 
-    The nearest segment gives the gap; where several segments share the nearest point (a
-    vertex), the node is in contact only if it is behind all of them. Only segments with a node
-    inside ``box`` = (xmin, xmax, ymin, ymax) are searched. Returns
+    The nearest segment gives the gap, and the node is in contact when it lies behind it.
+    When the nearest point is an end node ``V`` of that segment (projection clamped), the side
+    comes from V's pseudo-normal: ``N = Σ n̂`` over the segments that end or start at V, the
+    node behind when ``(p − V)·N < 0`` (Bærentzen & Aanæs, IEEE TVCG 11, 2005; in 2-D the
+    vertex normal is the sum of its two facet normals). That means behind both segments at a
+    convex vertex and behind either one at a reflex vertex, which is the exact inside test of
+    a simple polygon.
+
+    The earlier rule, "behind all the segments that share the nearest point", fails at a
+    reflex vertex that turns more than 90° (interior angle > 270°, e.g. the workpiece's notch
+    around a sharp tool tip). Part of that vertex's normal cone lies inside the body but in
+    front of one segment's line. A node in that part was released at a finite depth g and
+    caught again deeper, so each such cycle lost and then created ``½ k g²``
+    (``tests/fem/test_contact_vertex.py``).
+
+    Only segments with a node inside ``box`` = (xmin, xmax, ymin, ymax) are searched. Returns
     ``(frictional work, spring energy)``.
     """
     w_fr = 0.0
@@ -218,7 +249,7 @@ def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
         best = np.inf
         bj = -1
         bxi = 0.0
-        behind = True
+        sgn_best = 0.0
         for j in range(ns):
             p0 = seg[j, 0]
             p1 = seg[j, 1]
@@ -238,14 +269,19 @@ def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
             xi = min(max(xi, 0.0), 1.0)
             dd = (px - x0 - xi * ex) ** 2 + (py - y0 - xi * ey) ** 2
             sgn = (px - x0) * ey - (py - y0) * ex  # > 0: in front (outside)
-            if dd < best * (1.0 - 1e-9):
+            if dd < best:
                 best = dd
                 bj = j
                 bxi = xi
-                behind = sgn < 0.0
-            elif dd <= best * (1.0 + 1e-9):
-                behind = behind and sgn < 0.0
-        if bj < 0 or not behind or best > gmax * gmax:
+                sgn_best = sgn
+        if bj < 0 or best > gmax * gmax:
+            _release(a, ft)
+            continue
+        behind = sgn_best < 0.0
+        if bxi <= 0.0 or bxi >= 1.0:  # nearest point: the end node V (module doc)
+            vtx = seg[bj, 0] if bxi <= 0.0 else seg[bj, 1]
+            behind = _vertex_side(x, seg, vtx, px, py) < 0.0
+        if not behind:
             _release(a, ft)
             continue
         dw, de = node_segment_force(a, seg[bj, 0], seg[bj, 1], bxi, math.sqrt(best), x, v, k,
