@@ -129,6 +129,16 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
             "critical": Param(None, "critical value of the criterion (not given: 1.0 for eqps, "
                                     "the material's critical_tearing for tearing)", gt=0.0)},
        requires=("plasticity",)),
+    _e("remeshing", "Lagrangian FE with adaptive remeshing and state transfer (FE-remesh, "
+                    "issue 11): both bodies meshed again by gmsh from their current "
+                    "boundaries when the element quality drops, the state transferred "
+                    "(fem/transfer.py), the transfer's energy change booked; no element "
+                    "deletion",
+       fem={"threshold": Param(0.2, "remesh when the smallest scaled Jacobian of a live cell "
+                                    "falls below this (fem/remesh.py says why 0.2)",
+                               gt=0.0, le=1.0),
+            "every": Param(None, "also remesh every this many steps (not given: on quality "
+                                 "only)", kind="integer", ge=1)}),
 )}
 
 

@@ -104,4 +104,6 @@ TABLE = EffectTable("fem", order=ORDER, phases=PHASES, rows=[
     Row("friction", kernels=("coulomb_friction",), setup=_setup_friction),
     # the elastic tool is a body of cells, meshed and clamped by fem.run; nothing to add here
     Row("elastic_tool"),
+    # remeshing replaces the model between steps (fem.run.FEEngine, fem.remesh_scene)
+    Row("remeshing", params=("threshold", "every")),
 ])

@@ -33,14 +33,15 @@ class Readout:
         """Energy terms [J/m] of the result format at :attr:`energy_time`: the model's own
         bookkeeping (:meth:`Energies.as_row`) plus what the effect table's rows book, and the
         balance error; then the parts of 'other' (contact ``penalty`` energy, ``mass_lost``,
-        ``released`` by failing points) and the ``internal_work`` of the stress (summary only)."""
+        ``released`` by failing points, ``remesh``: lost in state transfers) and the
+        ``internal_work`` of the stress (summary only)."""
         out = self.energy.as_row()
         for k, v in self.table.energies(self, ("external_work", *ENERGY_TERMS)).items():
             out[k] += v
         out["balance_error"] = balance_error(out["external_work"], out)
         e = self.energy
         out.update(penalty=e.penalty, mass_lost=e.mass_lost, released=e.released,
-                   internal_work=e.internal_work)
+                   remesh=e.remesh, internal_work=e.internal_work)
         return out
 
     def state_dict(self) -> dict:

@@ -30,6 +30,14 @@ value 1.0 for ε̄p and the material's ``critical_tearing`` for T unless the sce
 ``none`` is refused) — ``friction`` (μ of ``[process]``), ``elastic_tool``, ``artificial_viscosity``
 (bulk viscosity), ``mass_scaling`` (density × factor). No ``hourglass_control``: the B-bar Q1
 element with 2×2 Gauss deviatoric integration has no hourglass modes.
+
+``remeshing`` (the third method, FE-remesh: ``--set fem.effects.remeshing=true``, parameters
+``threshold`` and ``every``): before each step :func:`fem.remesh.needs_remesh` is asked, and
+when it is due both bodies are meshed again and the state transferred
+(:func:`fem.remesh_scene.remesh_engine`); the model is replaced between two steps. It
+refuses ``element_deletion`` (no chip is deleted). The summary's ``remeshing`` gives the
+count, wall time, transfer energy and mass change (:meth:`FEEngine.remesh_summary`). A
+checkpoint written after a remesh does not resume (the new mesh is not in it): refused.
 """
 
 from __future__ import annotations
@@ -42,6 +50,7 @@ from mpi4py import MPI
 from cutting import chip, results
 from cutting.contact import contact_stiffness
 from cutting.driver import drive
+from cutting.errors import SceneError
 from cutting.laws import material_row
 from cutting.separation import locus
 
@@ -177,6 +186,12 @@ class FEEngine:
 
     def __init__(self, scene):
         self.scene = scene
+        fx = scene.effects_for("fem")
+        self.remeshing = fx.get("remeshing")  # {threshold, every} or None (module doc)
+        if self.remeshing is not None and "element_deletion" in fx:
+            raise SceneError("remeshing replaces element deletion (no chip is deleted): "
+                             "switch element_deletion off", key="fem.effects.remeshing")
+        self.remeshes: list[dict] = []
         self.model, self.info = build(scene)
         self.x_initial = self.model.x[:, :2].copy()
         self.t_end = scene.process.duration
@@ -187,6 +202,8 @@ class FEEngine:
     dt = property(lambda self: self.model.stable_dt(), doc="the stable step now [s]")
 
     def step(self) -> str | None:
+        if self.remeshing is not None:
+            self._remesh_if_due()
         m = self.model
         dt = m.stable_dt()
         if not dt > DT_COLLAPSE * self.dt0:
@@ -200,6 +217,39 @@ class FEEngine:
         if not math.isfinite(m.energy.kinetic):
             raise FloatingPointError(f"non-finite state at step {m.step_count}")
         return None
+
+    def _remesh_if_due(self) -> None:
+        """Remesh (:func:`fem.remesh_scene.remesh_engine`) when :func:`fem.remesh.needs_remesh`
+        says so, and record the transfer (:meth:`remesh_summary`)."""
+        from . import remesh as R
+        from .remesh_scene import remesh_engine
+
+        p = self.remeshing
+        every = None if p["every"] is None else int(p["every"])
+        due, q = R.needs_remesh(self.model, threshold=float(p["threshold"]), every=every)
+        if not due:
+            return
+        rep = remesh_engine(self)
+        self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
+                              "quality_before": q, "quality_after": R.needs_remesh(self.model)[1],
+                              **rep.as_dict()})
+
+    def remesh_summary(self) -> dict:
+        """The remeshes of the run: count, wall time (all, and gmsh's part), the energy the
+        transfers lost (:attr:`fem.records.Energies.remesh`, in 'other') also as a share of the
+        external work, the transfers' mass change before the per-body correction
+        (:attr:`fem.restart.Report.mass_change`: largest |·| and sum) and each remesh."""
+        ev = self.remeshes
+        w = self.model.energies()["external_work"]
+        lost = self.model.energy.remesh
+        return {"remeshes": len(ev), "wall_s": float(sum(e["wall_s"] for e in ev)),
+                "gmsh_s": float(sum(e["remesh_s"] for e in ev)),
+                "transfer_energy": float(lost),
+                "transfer_energy_share": float(lost / w) if w else 0.0,
+                "mass_change_max": float(max((abs(e["mass_change"]) for e in ev), default=0.0)),
+                "mass_change_sum": float(sum(e["mass_change"] for e in ev)),
+                "threshold": float(self.remeshing["threshold"]), "every": self.remeshing["every"]
+                if self.remeshing["every"] is not None else 0, "events": ev}
 
     def loads(self) -> dict:
         """Both readings (:data:`cutting.results.LOAD_READINGS`); rigid tool: clamp = contact."""
@@ -232,9 +282,12 @@ class FEEngine:
                                 "body": two([body, body])})
 
     def state_dict(self) -> dict:
-        return self.model.state_dict()
+        return {**self.model.state_dict(), "remeshes": len(self.remeshes)}
 
     def load_state(self, d: dict) -> None:
+        if int(d.get("remeshes", 0)) > 0:  # the mesh is not in the checkpoint (yet)
+            raise ValueError(f"the checkpoint was written after {int(d['remeshes'])} remeshes; "
+                             "a remeshed run cannot resume yet")
         self.model.load_state(d)
 
     def summary_fields(self, wall_time_s: float) -> dict:
@@ -256,11 +309,14 @@ class FEEngine:
                                   "workpiece starts at the cutting speed); other = contact "
                                   "penalty energy + kinetic and elastic energy carried away by "
                                   "deleted cells (mass_lost) + elastic energy released by "
-                                  "points failing (released)"),
+                                  "points failing (released) + kinetic and elastic energy "
+                                  "lost in remeshing transfers (remeshing.transfer_energy)"),
             "initial_kinetic": m.energy.initial_kinetic,
             "dissipation": ({"bulk_viscosity": float(self.energies()["viscous"])}
                             if "artificial_viscosity" in m.effects else {}),
         }
+        if self.remeshing is not None:
+            out["remeshing"] = self.remesh_summary()
         if m.distortion is not None:
             out["distortion"] = m.distortion.as_dict()
         out.update(self.chip_measures())

@@ -1,0 +1,72 @@
+"""FE-remesh through the command line: ``cutbench run ... --method fem --set
+fem.effects.remeshing...`` runs with remeshing through the shared driver and reports it."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.fem
+
+EVERY = 2000
+BASE = ["--method", "fem", "--resolution", "4", "--quiet", "--set", "outputs.frames=2",
+        "--set", "fem.separation.model=cut_line", "--set", "process.travel=0.005 in"]
+
+
+def cutbench(*args):
+    return subprocess.run([sys.executable, "-m", "studies.cli", *args], capture_output=True,
+                          text=True)
+
+
+def test_run_with_remeshing_reports_its_remeshes(tmp_path):
+    """Exact problem: the baseline at 4 cells across t0 (cut_line, element deletion off), cut
+    for 0.005 in (7624 steps; the chip starts to form, Fc ≈ 116 N/mm), remeshed every 2000
+    steps (``fem.effects.remeshing.every``), with the quality trigger at its default 0.2. The
+    quality stays above 0.5 over this travel, so only the step rule fires, before steps 2000,
+    4000 and 6000: 3 remeshes.
+
+    Checks: status complete. The summary's ``remeshing`` has 3 events at exactly those steps,
+    each bringing the quality to a fresh gmsh mesh's (> 0.35). Its transfer energy equals the
+    energy term ``remesh`` (part of 'other') and the sum of the events' ``energy_lost``. That
+    energy is below 1 % of the external work, and each transfer's mass change (before the
+    per-body correction) is below 1e-3 (the issue's limit on mass). No mass is lost, the
+    energy balance stays within 2 % (the issue's limit), gmsh's time is part of the remesh
+    wall time, and the tool is loaded (Fc > 0)."""
+    out = tmp_path / "r"
+    r = cutbench("run", "baseline", *BASE, "--out", str(out),
+                 "--set", "fem.effects.element_deletion=false",
+                 "--set", f"fem.effects.remeshing.every={EVERY}")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "complete"
+    rm = s["remeshing"]
+    n = (s["steps"] - 1) // EVERY
+    assert n == 3 and rm["remeshes"] == n and len(rm["events"]) == n
+    assert [e["step"] for e in rm["events"]] == [EVERY * (k + 1) for k in range(n)]
+    assert all(e["quality_after"] > 0.35 for e in rm["events"])
+    assert rm["transfer_energy"] == s["energy"]["remesh"]
+    assert rm["transfer_energy"] == pytest.approx(sum(e["energy_lost"] for e in rm["events"]),
+                                                  rel=1e-12, abs=1e-15)
+    assert abs(rm["transfer_energy_share"]) < 0.01
+    assert rm["mass_change_max"] < 1e-3
+    assert abs(s["mass_lost_fraction"]) < 1e-12
+    assert s["max_balance_error"] < 0.02
+    assert 0.0 < rm["gmsh_s"] <= rm["wall_s"]
+    assert rm["threshold"] == 0.2 and rm["every"] == EVERY
+    hist = (out / "history.csv").read_text().splitlines()
+    fc = float(hist[-1].split(",")[1])
+    assert fc > 0.0
+
+
+def test_remeshing_with_element_deletion_is_refused_in_one_line(tmp_path):
+    """Remeshing replaces element deletion (no chip is deleted). The baseline keeps its element
+    deletion here, so the run stops with exit 2 and one line naming the key, with no
+    traceback and no result."""
+    out = tmp_path / "r"
+    r = cutbench("run", "baseline", *BASE, "--out", str(out), "--set",
+                 "fem.effects.remeshing=true")
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(lines) == 1 and "fem.effects.remeshing" in lines[0]
+    assert not (out / "summary.json").exists()
