@@ -1,4 +1,5 @@
-r"""One remesh of a cutting scene's FE model (issue 11, FE-remesh; not yet a driver method).
+r"""One remesh of a cutting scene's FE model (issue 11, FE-remesh: the ``remeshing`` effect,
+which :class:`fem.run.FEEngine` calls before a step when it is due).
 
 :func:`remesh_engine` takes a :class:`fem.run.FEEngine` mid-run and replaces its model by one
 on a new mesh: both bodies (workpiece, elastic tool) meshed again from their current

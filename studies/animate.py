@@ -55,7 +55,10 @@ class Run:
 
 
 def run_label(scene, summary: dict | None, method: str) -> str:
-    """``scene · SPH · cut_line (band 1 spacing)``; FE names its element death."""
+    """``scene · SPH · cut_line (band 1 spacing)``; FE names its element death, FE-remesh (the
+    ``remeshing`` effect) is labelled so."""
+    if method == "fem" and "remeshing" in scene.effects_for("fem"):
+        return f"{scene.name} · FE-remesh · {scene.separation_for('fem').describe()}"
     if method == "fem":
         death = scene.effects_for("fem").get("element_deletion")
         crit = {"eqps": "ε̄p", "tearing": "T"}.get(death.get("criterion"), "") if death else ""

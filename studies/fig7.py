@@ -78,6 +78,8 @@ def pair_label(case) -> str:
     if erosion(case):
         return "FE element death everywhere (erosion)"
     sep = case.scene.separation_for(case.method).describe()
+    if case.method == "fem" and "remeshing" in case.scene.effects_for("fem"):
+        return f"FE-remesh separation {sep}"
     return f"{'SPH' if case.method == 'sph' else 'FE'} separation {sep}"
 
 

@@ -70,3 +70,22 @@ def test_remeshing_with_element_deletion_is_refused_in_one_line(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert len(lines) == 1 and "fem.effects.remeshing" in lines[0]
     assert not (out / "summary.json").exists()
+
+
+def test_studies_label_the_method_fe_remesh():
+    """A scene with the ``remeshing`` effect is labelled "FE-remesh" in the movies
+    (:func:`studies.animate.run_label`) and in fig7's ladders (:func:`studies.fig7.pair_label`);
+    without it the FE labels are unchanged."""
+    from types import SimpleNamespace
+
+    from cutting import scene as sc
+    from studies.animate import run_label
+    from studies.fig7 import pair_label
+
+    rm = sc.load("baseline", ["fem.effects.element_deletion=false",
+                              "fem.separation.model=cut_line", "fem.effects.remeshing=true"])
+    plain = sc.load("baseline", ["fem.separation.model=cut_line"])
+    assert run_label(rm, None, "fem").split(" · ")[1] == "FE-remesh"
+    assert pair_label(SimpleNamespace(method="fem", scene=rm)).startswith("FE-remesh ")
+    assert run_label(plain, None, "fem").split(" · ")[1] == "FE"
+    assert pair_label(SimpleNamespace(method="fem", scene=plain)).startswith("FE separation")
