@@ -56,6 +56,7 @@ from cutting.separation import locus
 
 from . import mesh as fmesh
 from .model import Contact, ExplicitModel
+from .records import Distortion
 from .timestep import estimated_dt  # noqa: F401  (the engine's step estimate, studies.run)
 
 #: the run ends 'distorted' when the stable step falls below this fraction of the first one
@@ -202,8 +203,8 @@ class FEEngine:
     dt = property(lambda self: self.model.stable_dt(), doc="the stable step now [s]")
 
     def step(self) -> str | None:
-        if self.remeshing is not None:
-            self._remesh_if_due()
+        if self.remeshing is not None and not self._remesh_if_due():
+            return "distorted"
         m = self.model
         dt = m.stable_dt()
         if not dt > DT_COLLAPSE * self.dt0:
@@ -218,21 +219,39 @@ class FEEngine:
             raise FloatingPointError(f"non-finite state at step {m.step_count}")
         return None
 
-    def _remesh_if_due(self) -> None:
+    def _remesh_if_due(self) -> bool:
         """Remesh (:func:`fem.remesh_scene.remesh_engine`) when :func:`fem.remesh.needs_remesh`
-        says so, and record the transfer (:meth:`remesh_summary`)."""
+        says so, and record the transfer (:meth:`remesh_summary`). False (the run ends
+        ``distorted``) when the new mesh's quality is still below the threshold: the kept
+        boundary polygon has a corner no interior mesh can fix (boundary re-sampling is not
+        done). Remeshing again at every step then compounds the transfers' extrapolation
+        (rake0 at 6 across t0: 11 remeshes in 11 steps at quality 0.04, the elastic energy
+        1.07 → 22 J/m)."""
         from . import remesh as R
         from .remesh_scene import remesh_engine
 
         p = self.remeshing
         every = None if p["every"] is None else int(p["every"])
-        due, q = R.needs_remesh(self.model, threshold=float(p["threshold"]), every=every)
+        threshold = float(p["threshold"])
+        due, q = R.needs_remesh(self.model, threshold=threshold, every=every)
         if not due:
-            return
+            return True
         rep = remesh_engine(self)
+        q_new = R.needs_remesh(self.model)[1]
         self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
-                              "quality_before": q, "quality_after": R.needs_remesh(self.model)[1],
-                              **rep.as_dict()})
+                              "quality_before": q, "quality_after": q_new, **rep.as_dict()})
+        if q_new >= threshold:
+            return True
+        m = self.model
+        qs = np.where(m.alive, R.scaled_jacobian(m.x, m.cells, m.sign0), np.inf)
+        c = int(np.argmin(qs))  # the worst cell of the new mesh
+        m.distortion = Distortion.of_cell(m.x[m.cells[c], :2], m.sign0[c], c, m.step_count,
+                                          m.time)
+        m.distortion.reason = (f"remeshing could not restore the element quality: the new "
+                               f"mesh's smallest scaled Jacobian {q_new:.3g} is below the "
+                               f"threshold {threshold:g} (a sharp corner of the boundary "
+                               f"polygon, which the remesh keeps)")
+        return False
 
     def remesh_summary(self) -> dict:
         """The remeshes of the run: count, wall time (all, and gmsh's part), the energy the

@@ -89,3 +89,25 @@ def test_studies_label_the_method_fe_remesh():
     assert pair_label(SimpleNamespace(method="fem", scene=rm)).startswith("FE-remesh ")
     assert run_label(plain, None, "fem").split(" · ")[1] == "FE"
     assert pair_label(SimpleNamespace(method="fem", scene=plain)).startswith("FE separation")
+
+
+def test_a_remesh_that_cannot_restore_the_quality_ends_the_run_distorted(tmp_path):
+    """Exact problem: the tiny run of the first test with the trigger at threshold 1.0. Every
+    unstructured quad mesh has a smallest scaled Jacobian below 1, so the remesh is due before
+    the first step, and the new mesh cannot pass the threshold either. The run must then
+    stop with status ``distorted`` after that one remesh, with the reason and the worst cell of
+    the new mesh recorded. Remeshing at every step instead compounds the transfers (rake0 at 6
+    across t0 did 11 remeshes in 11 steps at quality 0.04, and the elastic energy grew from
+    1.07 to 22 J/m)."""
+    out = tmp_path / "r"
+    r = cutbench("run", "baseline", *BASE, "--out", str(out),
+                 "--set", "fem.effects.element_deletion=false",
+                 "--set", "fem.effects.remeshing.threshold=1.0")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "distorted" and s["steps"] == 0
+    assert s["remeshing"]["remeshes"] == 1
+    ev = s["remeshing"]["events"][0]
+    assert ev["quality_after"] < 1.0
+    assert "could not restore the element quality" in s["distortion"]["reason"]
+    assert s["distortion"]["step"] == 0
