@@ -111,3 +111,19 @@ def test_a_remesh_that_cannot_restore_the_quality_ends_the_run_distorted(tmp_pat
     assert ev["quality_after"] < 1.0
     assert "could not restore the element quality" in s["distortion"]["reason"]
     assert s["distortion"]["step"] == 0
+
+
+def test_resume_after_a_remesh_is_refused_in_one_line(tmp_path):
+    """The tiny run of the first test, remeshed every 2000 steps, writes its checkpoint with
+    the frame at half its travel (step ≈ 3800, after the first remesh). The checkpoint holds
+    the state on the new mesh but not the mesh, so ``--resume`` must refuse it: exit 2, one
+    line saying why, no traceback."""
+    out = tmp_path / "r"
+    args = ("run", "baseline", *BASE, "--out", str(out), "--set",
+            "fem.effects.element_deletion=false", "--set", f"fem.effects.remeshing.every={EVERY}")
+    assert cutbench(*args).returncode == 0
+    assert (out / "checkpoint.npz").exists()
+    r = cutbench(*args, "--resume")
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(lines) == 1 and "cannot resume" in lines[0]
