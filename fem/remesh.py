@@ -39,6 +39,7 @@ the set becomes a gmsh line of that physical group, and so a facet of the new me
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from . import contact as C
 from .mesh import MeshBundle
@@ -53,20 +54,51 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
+_NB = np.array(_NEIGHBOURS, dtype=np.int64)
+
+
+@njit(cache=True)
+def _cell_scaled_jacobian(x, cells, c, s0):
+    """Minimum oriented scaled Jacobian of quad ``c``: over its corners, ``s0 · det[e1, e2] /
+    (|e1| |e2|)`` with ``e1, e2`` the edges to the corner's two neighbours
+    (:data:`_NEIGHBOURS`); −1 for a corner with a zero-length edge."""
+    out = np.inf
+    for k in range(4):
+        a = cells[c, _NB[k, 0]]
+        b = cells[c, _NB[k, 1]]
+        d = cells[c, _NB[k, 2]]
+        e1x, e1y = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+        e2x, e2y = x[d, 0] - x[a, 0], x[d, 1] - x[a, 1]
+        n = np.sqrt(e1x * e1x + e1y * e1y) * np.sqrt(e2x * e2x + e2y * e2y)
+        s = s0 * (e1x * e2y - e1y * e2x) / n if n > 0.0 else -1.0
+        out = min(out, s)
+    return out
+
+
+@njit(cache=True)
+def _scaled_jacobians(x, cells, sign0, out):
+    for c in range(cells.shape[0]):
+        out[c] = _cell_scaled_jacobian(x, cells, c, sign0[c])
+
+
+@njit(cache=True)
+def min_scaled_jacobian(x, cells, alive, sign0) -> float:
+    """The smallest :func:`scaled_jacobian` over the live cells (no allocation: it is asked
+    before every step of a remeshing run)."""
+    q = np.inf
+    for c in range(cells.shape[0]):
+        if alive[c]:
+            q = min(q, _cell_scaled_jacobian(x, cells, c, sign0[c]))
+    return q
 
 
 def scaled_jacobian(x, cells, sign0) -> np.ndarray:
     """Minimum oriented scaled Jacobian of each quad (nc,) on the coordinates ``x``; the two
     edges at each corner taken counter-clockwise for a cell of ``sign0`` > 0."""
-    p = x[cells, :2]
-    out = np.full(len(cells), np.inf)
-    for a, b, c in _NEIGHBOURS:
-        e1 = p[:, b] - p[:, a]
-        e2 = p[:, c] - p[:, a]
-        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-        n = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
-        s = np.where(n > 0.0, sign0 * det / np.where(n > 0.0, n, 1.0), -1.0)
-        out = np.minimum(out, s)
+    cells = np.ascontiguousarray(cells, dtype=np.int64)
+    out = np.empty(len(cells))
+    _scaled_jacobians(x, cells, np.broadcast_to(np.asarray(sign0, dtype=float),
+                                                (len(cells),)).copy(), out)
     return out
 
 
@@ -83,9 +115,12 @@ def needs_remesh(model, *, threshold: float = 0.2, every: int | None = None,
                  cells=None) -> tuple[bool, float]:
     """(remesh now?, min scaled Jacobian of the live ``cells``): quality below ``threshold``,
     or ``every`` steps since the start (the model's :attr:`step_count`)."""
-    sel = np.arange(model.nc) if cells is None else np.asarray(cells)
-    sel = sel[model.alive[sel]]
-    q = float(scaled_jacobian(model.x, model.cells[sel], model.sign0[sel]).min())
+    if cells is None:
+        q = float(min_scaled_jacobian(model.x, model.cells, model.alive, model.sign0))
+    else:
+        sel = np.asarray(cells)
+        sel = sel[model.alive[sel]]
+        q = float(scaled_jacobian(model.x, model.cells[sel], model.sign0[sel]).min())
     due = every is not None and model.step_count > 0 and model.step_count % every == 0
     return bool(q < threshold or due), q
 

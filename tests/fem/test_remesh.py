@@ -178,3 +178,27 @@ def test_trigger_rule():
     for step, due in ((0, False), (10, True), (15, False), (20, True)):
         m.step_count = step
         assert R.needs_remesh(m, every=10)[0] is due
+
+
+def test_compiled_minimum_equals_the_numpy_formula_over_live_cells():
+    """Problem: a 12 × 8 block with interior nodes moved by up to 30 % of the spacing, five
+    cells marked dead. :func:`fem.remesh.min_scaled_jacobian` (compiled, asked before every
+    step of a remeshing run) equals the minimum over the live cells of the scaled Jacobian
+    written out in numpy — per corner ``s0 · det[e1, e2] / (|e1| |e2|)`` with the edges to the
+    corner's two neighbours — to round-off (1e-14), and ``scaled_jacobian`` per cell too."""
+    from fem import remesh as R
+
+    m = block_model(12, 8, H, H, al(), perturb=0.3, seed=7)
+    m.alive[[3, 17, 40, 41, 90]] = False
+    p = m.x[m.cells, :2]
+    ref = np.full(m.nc, np.inf)
+    for a, b, c in R._NEIGHBOURS:
+        e1, e2 = p[:, b] - p[:, a], p[:, c] - p[:, a]
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        n = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
+        ref = np.minimum(ref, m.sign0 * det / n)
+    np.testing.assert_allclose(R.scaled_jacobian(m.x, m.cells, m.sign0), ref, rtol=0, atol=1e-14)
+    got = R.min_scaled_jacobian(m.x, m.cells, m.alive, m.sign0)
+    assert abs(got - ref[m.alive].min()) <= 1e-14
+    assert 0.0 < got < 0.99  # distorted, not inverted
+    assert R.needs_remesh(m, threshold=1.0) == (True, got)
