@@ -85,7 +85,7 @@ def _phases(model, steps: int) -> dict:
 
     m = model
     common = {
-        "advance": lambda: K.advance(m.v, m.a, m.f_int, m.f_c, m.mass, m.free, 0.0, 0.0, m.x,
+        "advance": lambda: K.advance(m.v, m.a, m.f_int, m.f_c, m.mass, m.free, m._own8, 0.0, 0.0, m.x,
                                      m._ke),
         "inspect": m.inspect,
         "contact": lambda: m.contact_forces(0.0),

@@ -69,6 +69,7 @@ import numpy as np
 from .errors import SceneError
 from .gaps import explain
 from .progress import Progress
+from .ranks import MPI_RESUME, Elsewhere, engine_comm, world
 from .results import LOAD_NAMES, RunFolder, peak_rss_mb, read_history, versions
 from .steady import no_steady_reason, steady_forces
 from .stop import StopAtSteady
@@ -274,9 +275,15 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     wall0 = time.perf_counter()
     out = Path(out)
     ckpt = out / CHECKPOINT
+    rank, size = world()
+    if resume and size > 1:
+        raise ResumeError(MPI_RESUME, file=str(ckpt))
     saved = (read_checkpoint(ckpt, scene, getattr(make_engine, "method", None))
              if resume and ckpt.exists() else None)
     engine = make_engine(scene)
+    comm, root = engine_comm(engine, size), rank == 0
+    if comm is not None:  # one checkpoint per rank; resume is refused above
+        ckpt = out / f"checkpoint.rank{rank}of{size}.npz"
     duration = scene.process.duration
     n_rows, n_frames = scene.outputs.history_samples, scene.outputs.frames
     if saved is not None:
@@ -293,9 +300,12 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
                          resolution=scene.resolution.cells_across_t0, t_sample=engine.t,
                          every=sampling_interval(duration / n_rows, engine.dt))
     wall_before = st.wall
-    folder = RunFolder(out).start(scene, engine.method, extra_columns=engine.EXTRA_COLUMNS,
-                                  resume_time=engine.t if saved is not None else None)
-    bar = Progress(duration, label=f"{scene.name} {engine.method}", enabled=progress,
+    folder = (RunFolder(out).start(scene, engine.method, extra_columns=engine.EXTRA_COLUMNS,
+                                   resume_time=engine.t if saved is not None else None)
+              if root else Elsewhere())
+    if comm is not None:
+        comm.barrier()  # the folder exists before any rank writes its checkpoint
+    bar = Progress(duration, label=f"{scene.name} {engine.method}", enabled=progress and root,
                    t_start=engine.t, steps_start=engine.steps)
     status, error, note, stopped = "complete", None, "", False
     stop = StopAtSteady(scene)
@@ -341,8 +351,10 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     if status == "distorted" or stopped:
         engine.write_frame(folder)
     wall = wall_before + time.perf_counter() - wall0
+    fields = engine.summary_fields(wall)  # every rank (MPI: it gathers)
+    if not root:
+        return comm.bcast(None, root=0)
     hist = read_history(out / "history.csv")
-    fields = engine.summary_fields(wall)
     summary = {
         "status": status, "method": engine.method, "scene": scene.name,
         "separation": scene.separation_for(engine.method).describe(), "scene_hash": scene.hash,
@@ -366,7 +378,9 @@ def drive(scene, out, make_engine, *, resume: bool = False, progress: bool = Tru
     summary["work_shares"] = work_shares(summary["energy"], summary.get("dissipation"))
     if error:
         summary["error"] = error
-    return folder.finish(explain(summary))
+    summary = folder.finish(explain(summary))
+    return comm.bcast(summary, root=0) if comm is not None else summary
+
 
 
 def work_shares(energy: dict, dissipation: dict | None = None) -> dict:

@@ -48,6 +48,9 @@ class Contact:
     candidates: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     master_nodes: np.ndarray | None = None  # deformable: tool nodes checked against the
     segments: np.ndarray | None = None      # live boundary facets of the slave cells (2nd pass)
+    exchange: object = None  # MPI: the global contact set (fem.parallel.Exchange); loop,
+    cand_own: np.ndarray | None = None    # master_nodes then in global node numbers; the
+    cand_ghost: np.ndarray | None = None  # candidates split into owned and ghost copies
 
 
 @njit(cache=True)
@@ -291,19 +294,61 @@ def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
     return w_fr, e_pen
 
 
+def oriented_edges(cell_nodes, sign0) -> np.ndarray:
+    """The four facets of each quad (``cell_nodes`` (m, 4) geometry nodes in dolfinx order,
+    ``sign0`` their orientation at t = 0) as node pairs oriented counter-clockwise around their
+    cell, facet by facet: (4m, 2)."""
+    c = cell_nodes
+    edges = np.concatenate([c[:, [0, 1]], c[:, [1, 3]], c[:, [3, 2]], c[:, [2, 0]]])
+    flip = np.tile(sign0 < 0, 4)
+    edges[flip] = edges[flip][:, ::-1]
+    return edges
+
+
+def single_edges(edges, nn) -> np.ndarray:
+    """The oriented ``edges`` (node numbers below ``nn``) that occur once (either way round)."""
+    key = np.sort(edges, axis=1)
+    _, inv, cnt = np.unique(key[:, 0] * nn + key[:, 1], return_inverse=True,
+                            return_counts=True)
+    return np.ascontiguousarray(edges[cnt[inv] == 1])
+
+
 def boundary_segments(cell_nodes, sign0, nn) -> np.ndarray:
     """Boundary facets of a set of quads (``cell_nodes`` (m, 4) geometry nodes in dolfinx order,
     ``sign0`` their orientation at t = 0, ``nn`` the number of nodes) as node pairs oriented
     counter-clockwise around their cell (outward normal ``(e_y, −e_x)``): the facets that
     belong to one cell of the set only."""
-    c = cell_nodes
-    edges = np.concatenate([c[:, [0, 1]], c[:, [1, 3]], c[:, [3, 2]], c[:, [2, 0]]])
-    flip = np.tile(sign0 < 0, 4)
-    edges[flip] = edges[flip][:, ::-1]
-    key = np.sort(edges, axis=1)
-    _, inv, cnt = np.unique(key[:, 0] * nn + key[:, 1], return_inverse=True,
-                            return_counts=True)
-    return np.ascontiguousarray(edges[cnt[inv] == 1])
+    return single_edges(oriented_edges(cell_nodes, sign0), nn)
+
+
+def loop_edges(cell_nodes, sign0) -> np.ndarray:
+    """The facets of each quad oriented counter-clockwise, cell by cell: (4m, 2) (the order in
+    which :func:`loop_of_edges` meets them)."""
+    order = np.array([0, 1, 1, 3, 3, 2, 2, 0])
+    e = np.asarray(cell_nodes, dtype=np.int64)[:, order].reshape(-1, 4, 2)
+    flip = np.asarray(sign0) < 0
+    e[flip] = e[flip][:, :, ::-1]
+    return e.reshape(-1, 2)
+
+
+def loop_of_edges(edges) -> np.ndarray:
+    """The boundary of a set of cells (their :func:`loop_edges`) as one counter-clockwise loop
+    of nodes: the facets met once, chained from the first one met."""
+    count: dict = {}
+    for p, q in np.asarray(edges, dtype=np.int64).tolist():
+        key = (min(p, q), max(p, q))
+        count[key] = (count.get(key, (0, None))[0] + 1, (p, q))
+    nxt = {pq[0]: pq[1] for n, pq in count.values() if n == 1}
+    start = next(iter(nxt))
+    loop = [start]
+    while True:
+        n = nxt[loop[-1]]
+        if n == start:
+            break
+        loop.append(n)
+        if len(loop) > len(nxt):
+            raise RuntimeError("tool boundary is not one closed loop")
+    return np.array(loop, dtype=np.int64)
 
 
 def contact_forces(c: Contact | None, x, v, mu, dt, ft, f_c, loads_pts, loads_f):

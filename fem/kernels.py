@@ -319,12 +319,13 @@ def scatter_mass(cells, cell_mass, alive, out):
 
 
 @njit(cache=True)
-def advance(v, a_, f_int, f_c, mass, free, dt_mid, dt, x, ke_out):
+def advance(v, a_, f_int, f_c, mass, free, own, dt_mid, dt, x, ke_out):
     """Central difference: ``a = (f_c − f_int)/m`` on free nodes with mass, then
     ``v ← v + Δt_mid a`` and ``x ← x + Δt v`` (``free`` (nn, 2) 1 where the velocity is not
     prescribed; nodes with no mass, the orphans, are frozen). Writes the kinetic energy at the
     integer time n, ``½ m v^{n−½}·v^{n+½}`` (the form central differences conserve exactly for
-    a linear system), to ``ke_out``."""
+    a linear system), of the nodes with ``own`` (nn,) set (MPI: the owned ones), to
+    ``ke_out``."""
     ke = 0.0
     for i in range(v.shape[0]):
         m = mass[i]
@@ -337,7 +338,8 @@ def advance(v, a_, f_int, f_c, mass, free, dt_mid, dt, x, ke_out):
                 v[i, d] = 0.0
                 a_[i, d] = 0.0
             x[i, d] += dt * v[i, d]
-            ke += 0.5 * m * v_old * v[i, d]
+            if own[i]:
+                ke += 0.5 * m * v_old * v[i, d]
     ke_out[0] = ke
 
 

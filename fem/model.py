@@ -16,8 +16,8 @@ Discretisation (plane strain, per unit width):
 - central differences: ``v^{n+½} = v^{n−½} + Δt_mid M⁻¹(f_c − f_int)``, ``x^{n+1} = x^n +
   Δt v^{n+½}``, ``Δt`` from the CFL condition of the smallest current live element.
 
-Parallel layout: local cells / nodes (owned + ghosts) of the dolfinx index maps, the force
-completed with ``scatter_reverse``, reductions over owned entries. Only serial runs are tested.
+MPI: each rank steps its cells, interface-node copies kept equal, contact on a global set,
+sums over owned entries reduced, decisions on reduced values (:mod:`fem.parallel`).
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from cutting.threads import ThreadChooser
 from . import contact as C
 from . import fused as F
 from . import kernels as K
+from . import parallel as P
 from .contact import Contact
 from .effects import TABLE
 from .forms import QUADRATURE_DEGREE, ForceForms  # noqa: F401  (re-exported)
@@ -77,6 +78,8 @@ class ExplicitModel(Readout):
             raise ValueError("the FE model needs a quadrilateral mesh")
         self.nc = msh.topology.index_map(tdim).size_local + msh.topology.index_map(tdim).num_ghosts
         self.nc_owned = msh.topology.index_map(tdim).size_local
+        if self.nc != self.nc_owned:  # fem.parallel keeps node copies, not ghost cells, equal
+            raise ValueError("the FE model needs a mesh without ghost cells (GhostMode.none)")
         self.cells = np.asarray(msh.geometry.dofmaps[0], dtype=np.int64)  # (nc, 4) geometry nodes
         self.x = msh.geometry.x
         self.nn = self.x.shape[0]
@@ -88,6 +91,7 @@ class ExplicitModel(Readout):
         f = self.forms
         self.V, self.nq, self.wq, self.L = f.V, f.nq, f.wq, f.L
         self.dof_to_geo, self.owned_geo, self.f_form = f.dof_to_geo, f.owned_geo, f.f_form
+        self._own8 = self.owned_geo.astype(np.int8)  # the kinetic energy's nodes
         self.sig_force = f.sig_force  # the stress the form integrates (B-bar shifted)
         self.qpoints = f.points  # (nq, 2) the quadrature points on [0, 1]² (the fused pass's)
         self.x_half = np.zeros((self.nn, 2))  # mid-step geometry (fused: L is taken there)
@@ -140,6 +144,7 @@ class ExplicitModel(Readout):
         K.cell_mass_matrix(self.x, self.cells, self.mats[self.mat_id, M_RHO], self.cell_mass)
         self.mass = np.zeros(self.nn)
         K.scatter_mass(self.cells, self.cell_mass, self.alive, self.mass)
+        P.complete_mass(self)
         self.initial_mass = self.total_mass()
 
         # boundary conditions: prescribed velocity components
@@ -212,7 +217,11 @@ class ExplicitModel(Readout):
         # and contact limits combine as 1/Δt² = 1/Δt_e² + 1/Δt_c² (masses change only here)
         m = self.mass[c.candidates]
         m = m[m > 0.0]
-        self._dt_contact = contact_step(self.cfl, float(m.min()) if len(m) else 0.0, c.stiffness)
+        m_min = P.total(self.comm, float(m.min()) if len(m) else np.inf, MPI.MIN)
+        self._dt_contact = contact_step(self.cfl, m_min if m_min < np.inf else 0.0,
+                                        c.stiffness)
+        if self.comm.size > 1:
+            return P.refresh(self, live)
         if c.kind == "deformable":
             c.segments = self.boundary_segments(live)
         self.loads_pts = np.zeros((len(c.candidates), 2))
@@ -258,7 +267,10 @@ class ExplicitModel(Readout):
         return self.forms.complete(self.f_int)
 
     def contact_forces(self, dt: float) -> tuple[float, float]:
-        """Contact forces into ``f_c`` (:func:`fem.contact.contact_forces`)."""
+        """Contact forces into ``f_c`` (:func:`fem.contact.contact_forces`; MPI:
+        :func:`fem.parallel.contact_forces`, this rank's share of the energies)."""
+        if self.comm.size > 1:
+            return P.contact_forces(self, dt)
         return C.contact_forces(self.contact, self.x, self.v, self.mu, dt, self.ft, self.f_c,
                                 self.loads_pts, self.loads_f)
 
@@ -270,8 +282,7 @@ class ExplicitModel(Readout):
         """CFL step ``cfl · min ℓ/c (√(1+ξ²) − ξ)`` over the live cells on the current geometry
         (computed by the last stress update, see :func:`fem.kernels.update_stress`), combined
         with the contact-spring limit."""
-        dt = self.cfl * float(self.acc[0].dt_min)
-        dt = float(self.comm.allreduce(dt, op=MPI.MIN)) if self.comm.size > 1 else dt
+        dt = float(P.total(self.comm, self.cfl * float(self.acc[0].dt_min), MPI.MIN))
         return combine_steps(dt, self._dt_contact)
 
     def initialise(self) -> None:
@@ -319,29 +330,31 @@ class ExplicitModel(Readout):
         # v^{n+½}, then the geometry to the mid-step configuration x^{n+½}, where the velocity
         # gradient is evaluated (incremental objectivity of the Hughes–Winget update: a rigid
         # increment gives a skew L there), then on to x^{n+1}
-        K.advance(self.v, self.a, self.f_int, self.f_c, self.mass, self.free, dt_mid,
-                  0.5 * dt, self.x, self._ke)
+        K.advance(self.v, self.a, self.f_int, self.f_c, self.mass, self.free, self._own8,
+                  dt_mid, 0.5 * dt, self.x, self._ke)
         self._mid_step()
         K.drift(self.x, self.v, 0.5 * dt)
+        bad = self.inspect()
         # the energies are reported at t_n, the time at which the product-form kinetic
-        # energy and the stress of the previous step both belong
-        e = self.energy
-        ke = self._ke[0]  # (a serial allreduce costs ~20 µs, 1 % of a step at 5k cells)
-        e.kinetic = float(self.comm.allreduce(ke, op=MPI.SUM) if self.comm.size > 1 else ke)
+        # energy and the stress of the previous step both belong; under MPI each rank holds
+        # its share (owned nodes and cells), summed here with the distortion verdict
         a = self.acc[0]
-        e.plastic, e.viscous, e.elastic = float(a.plastic), float(a.viscous), float(a.elastic)
-        e.internal_work, e.released = float(a.internal), float(a.released)
-        e.external_work, e.friction, e.penalty = self._pending
+        vals = P.total(self.comm, np.array((self._ke[0], a.plastic, a.viscous, a.elastic,
+                                            a.internal, a.released, *self._pending, bad >= 0)))
+        e = self.energy
+        (e.kinetic, e.plastic, e.viscous, e.elastic, e.internal_work, e.released,
+         e.external_work, e.friction, e.penalty, n_bad) = map(float, vals)
         self.energy_time = self.time
         self.time += dt
         self.step_count += 1
         self.dt_prev = dt
-        bad = self.inspect()
-        if bad >= 0:
-            self.distortion = Distortion.of_record(self._bad[0], self.step_count, self.time)
+        if n_bad > 0:
+            self.distortion = P.first_holder(
+                self.comm, bad >= 0,
+                lambda: Distortion.of_record(self._bad[0], self.step_count, self.time))
             return False
         self.stress_and_force(dt)
-        if self.dead_now.any():
+        if P.total(self.comm, bool(self.dead_now.any()), MPI.LOR):
             self._remove_dead()
         w_fr, e_pen = self.contact_forces(dt)
         for hook in self._force_hooks:  # further nodal forces of the effect table's rows
@@ -359,10 +372,11 @@ class ExplicitModel(Readout):
         dead = np.flatnonzero(self.dead_now)
         old = self.mass.copy()
         K.scatter_mass(self.cells, self.cell_mass, self.alive, self.mass)
+        P.complete_mass(self)
         dm = old - self.mass
         v2 = np.sum(self.v ** 2, axis=1)
-        self.energy.mass_lost += 0.5 * float(np.sum((dm * v2)[self.owned_geo]))
-        self.energy.mass_lost += float(self.acc[0].elastic_dead)
+        lost = 0.5 * float(np.sum((dm * v2)[self.owned_geo])) + float(self.acc[0].elastic_dead)
+        self.energy.mass_lost += P.total(self.comm, lost)
         self.acc[0].elastic_dead = 0.0
         self.refresh_contact()
         self.last_dead = dead
@@ -370,10 +384,10 @@ class ExplicitModel(Readout):
     def degenerate_record(self) -> Distortion:
         """A :class:`Distortion` record for the live cell that limits the time step (the run
         stops with it when the step collapses: a cell crushed flat without turning over)."""
-        c = int(np.flatnonzero(self.alive)[np.argmin((self.ell / self.mats[self.mat_id, M_C])
-                                                     [self.alive])])
-        return Distortion.of_cell(self.x[self.cells[c], :2], self.sign0[c], c, self.step_count,
-                                  self.time)
+        r = np.where(self.alive, self.ell / self.mats[self.mat_id, M_C], np.inf)
+        c = int(np.argmin(r))  # MPI: the rank holding the smallest (fem.parallel)
+        return P.argmin_holder(self.comm, float(r[c]), lambda: Distortion.of_cell(
+            self.x[self.cells[c], :2], self.sign0[c], c, self.step_count, self.time))
 
     # -- summaries ----------------------------------------------------------------------------
     def dead_cells(self) -> int:

@@ -52,9 +52,12 @@ from cutting.contact import contact_stiffness
 from cutting.driver import drive
 from cutting.errors import SceneError
 from cutting.laws import material_row
+from cutting.ranks import REMESH_SERIAL
 from cutting.separation import locus
 
+from . import contact as C
 from . import mesh as fmesh
+from . import parallel as P
 from .model import Contact, ExplicitModel
 from .records import Distortion
 from .timestep import estimated_dt  # noqa: F401  (the engine's step estimate, studies.run)
@@ -64,28 +67,8 @@ DT_COLLAPSE = 1e-4
 
 
 def _tool_loop(model, tool_cells) -> np.ndarray:
-    """The tool's boundary as a counter-clockwise loop of geometry nodes."""
-    order = [(0, 1), (1, 3), (3, 2), (2, 0)]  # counter-clockwise for a positive cell
-    count: dict = {}
-    for c in tool_cells:
-        nodes = model.cells[c]
-        for a, b in order:
-            p, q = int(nodes[a]), int(nodes[b])
-            if model.sign0[c] < 0:
-                p, q = q, p
-            key = (min(p, q), max(p, q))
-            count[key] = (count.get(key, (0, None))[0] + 1, (p, q))
-    nxt = {pq[0]: pq[1] for n, pq in count.values() if n == 1}
-    start = next(iter(nxt))
-    loop = [start]
-    while True:
-        n = nxt[loop[-1]]
-        if n == start:
-            break
-        loop.append(n)
-        if len(loop) > len(nxt):
-            raise RuntimeError("tool boundary is not one closed loop")
-    return np.array(loop, dtype=np.int64)
+    """The tool's boundary as a counter-clockwise loop of geometry nodes (serial)."""
+    return C.loop_of_edges(C.loop_edges(model.cells[tool_cells], model.sign0[tool_cells]))
 
 
 def build(scene, *, fused: bool = True):
@@ -143,9 +126,16 @@ def equip(scene, model, body, driven, clamp) -> dict:
         model.prescribe(clamp, (0, 1), (0.0, 0.0))
         info["clamp"] = clamp
         info["tool_nodes"] = model.nodes_of_cells(np.flatnonzero(body == fmesh.TOOL))
-        loop = _tool_loop(model, np.flatnonzero(body == fmesh.TOOL))
-        masters = np.setdiff1d(loop, clamp)
-        model.set_contact(Contact("deformable", work_cells, loop=loop,
+        tool_cells = np.flatnonzero(body == fmesh.TOOL)
+        if model.comm.size == 1:
+            loop = _tool_loop(model, tool_cells)
+            masters = np.setdiff1d(loop, clamp)
+            exchange = None
+        else:  # global node numbers: the loop may span ranks (fem.parallel)
+            loop = P.tool_loop(model, tool_cells, C.loop_of_edges)
+            masters = np.setdiff1d(loop, P.global_nodes(model, clamp))
+            exchange = P.Exchange(model, loop, masters)
+        model.set_contact(Contact("deformable", work_cells, loop=loop, exchange=exchange,
                                   gmax=scene.fine_spacing, stiffness=k, master_nodes=masters))
     else:
         model.set_contact(Contact("rigid", work_cells, geometry=scene.tool.geometry(),
@@ -163,11 +153,10 @@ def tool_forces(model, info, reading: str = "clamp"):
     if reading not in ("clamp", "contact"):
         raise ValueError(f"reading {reading!r}: 'clamp' or 'contact'")
     if "clamp" in info:
-        if reading == "clamp":
-            c = info["clamp"]
-            return model.x[c, :2], -model.reaction[c]
-        t = info["tool_nodes"]
-        return model.x[t, :2], model.f_c[t]
+        c = info["clamp"] if reading == "clamp" else info["tool_nodes"]
+        if model.comm.size > 1:  # this rank's share: its owned nodes (fem.parallel)
+            c = c[model.owned_geo[c]]
+        return model.x[c, :2], (-model.reaction[c] if reading == "clamp" else model.f_c[c])
     return model.loads_pts, model.loads_f
 
 
@@ -190,8 +179,11 @@ class FEEngine:
         if self.remeshing is not None and "element_deletion" in fx:
             raise SceneError("remeshing replaces element deletion (no chip is deleted): "
                              "switch element_deletion off", key="fem.effects.remeshing")
+        if self.remeshing is not None and MPI.COMM_WORLD.size > 1:
+            raise SceneError(REMESH_SERIAL, key="fem.effects.remeshing")
         self.remeshes: list[dict] = []
         self.model, self.info = build(scene)
+        self.comm = self.model.comm  # the driver writes the result folder on rank 0
         self.x_initial = self.model.x[:, :2].copy()
         self.t_end = scene.process.duration
         self.dt0 = self.model.stable_dt()
@@ -270,8 +262,13 @@ class FEEngine:
 
     def loads(self) -> dict:
         """Both readings (:data:`cutting.results.LOAD_READINGS`); rigid tool: clamp = contact."""
-        return {r: results.tool_loads(*tool_forces(self.model, self.info, r))
-                for r in ("clamp", "contact")}
+        out = {r: results.tool_loads(*tool_forces(self.model, self.info, r))
+               for r in ("clamp", "contact")}
+        comm = self.model.comm
+        if comm.size > 1:  # the ranks' shares summed (Fc, Ft, M are sums over nodes)
+            tot = comm.allreduce(np.array([out["clamp"], out["contact"]]), op=MPI.SUM)
+            out = {"clamp": tuple(map(float, tot[0])), "contact": tuple(map(float, tot[1]))}
+        return out
 
     def energies(self) -> dict:
         return self.model.energies()
@@ -292,11 +289,16 @@ class FEEngine:
         alive = m.alive.astype(float)
         body = (self.info["body"] == fmesh.TOOL).astype(float)  # 0 workpiece, 1 tool (as SPH)
         two = np.concatenate  # each quad is drawn as two triangles
-        folder.frame(m.time, m.x[:, :2], cells=m.triangles(),
-                     point_data={"velocity": m.v, "displacement": m.x[:, :2] - self.x_initial},
-                     cell_data={"eqps": two([eq, eq]), "T": two([T, T]),
-                                "stress": np.vstack([s, s]), "alive": two([alive, alive]),
-                                "body": two([body, body])})
+        parts = (m.x[:, :2], m.triangles(),
+                 {"velocity": m.v, "displacement": m.x[:, :2] - self.x_initial},
+                 {"eqps": two([eq, eq]), "T": two([T, T]), "stress": np.vstack([s, s]),
+                  "alive": two([alive, alive]), "body": two([body, body])})
+        if m.comm.size > 1:  # gathered to rank 0, which writes the one frame
+            parts = P.gather_frame(m.comm, *parts)
+            if parts is None:
+                return
+        folder.frame(m.time, parts[0], cells=parts[1], point_data=parts[2],
+                     cell_data=parts[3])
 
     def state_dict(self) -> dict:
         return {**self.model.state_dict(), "remeshes": len(self.remeshes)}
@@ -313,7 +315,9 @@ class FEEngine:
         m = self.model
         out = {
             "n_cells": int(m.comm.allreduce(m.nc_owned, op=MPI.SUM)),
-            "n_cells_tool": int((self.info["body"] == fmesh.TOOL).sum()),
+            "n_cells_tool": int(m.comm.allreduce(int((self.info["body"] == fmesh.TOOL).sum()),
+                                                 op=MPI.SUM)),
+            "ranks": m.comm.size,
             "mass_lost_fraction": self.mass_lost_fraction(),
             "dead_cells": m.dead_cells(), "orphan_nodes": m.orphan_nodes(),
             "load_readings": results.load_readings("clamp" in self.info),
@@ -350,13 +354,17 @@ class FEEngine:
         live = work & m.alive
         centres = m.x[m.cells, :2].mean(axis=1)
         failed = m.failed.any(axis=1) if len(m.failed) else np.zeros(m.nc, bool)
+        x0 = self.x_initial[m.cells].mean(axis=1)
+        alive = m.alive
+        if m.comm.size > 1:  # the cells of every rank, in rank order, on every rank
+            work, live, centres, failed, x0, alive = P.gather_rows(
+                m.comm, work, live, centres, failed, x0, alive)
         out = {}
         if np.all(np.isfinite(centres[live])):
             out = chip.chip_measures(centres[live], sc, failed[live])
-        x0 = self.x_initial[m.cells].mean(axis=1)
         tip = float(sc.tool.corners()["sharp"][0])
         out["chip_deleted_share"] = chip.chip_deleted_share(
-            x0[work], m.alive[work], sc.process.cutting_speed * m.time, sc.t0, tip)
+            x0[work], alive[work], sc.process.cutting_speed * m.time, sc.t0, tip)
         if out["chip_deleted_share"] is None:
             out["chip_deleted_share_reason"] = chip.DELETED_SHARE_NONE
         return out

@@ -44,6 +44,7 @@ from cutting import effects as fx
 from cutting import scene as sc
 from cutting import theory
 from cutting.errors import SceneError
+from cutting.ranks import check_ranks, is_root
 from cutting.units import INCH, LBF_PER_IN
 from studies.base import LEVELS, reports_folder
 
@@ -131,11 +132,15 @@ def cmd_run(args) -> int:
         overrides.append(f"resolution.cells_across_t0={args.resolution}")
     s = sc.load(args.scene, overrides=overrides)
     s.check_method(args.method)
+    check_ranks(s, args.method, resume=args.resume)
+    root = is_root()  # under mpiexec rank 0 prints (every rank runs)
     out = args.out or default_out(s, args.method)
     est = estimate(s, args.method)
-    print(f"estimate: {est.describe()}", flush=True)
+    if root:
+        print(f"estimate: {est.describe()}", flush=True)
     check_fits(s, args.method, est, force=args.force)
-    summary = run_scene(s, args.method, out, resume=args.resume, progress=not args.quiet)
+    summary = run_scene(s, args.method, out, resume=args.resume,
+                        progress=not args.quiet and root)
     st = summary.get("steady") or {}
     fc = f"Fc {st['Fc'] / 1e3:.4g} N/mm, Ft {st['Ft'] / 1e3:.4g} N/mm" if st else "no steady state"
     last = summary.get("last_window")
@@ -146,8 +151,9 @@ def cmd_run(args) -> int:
     if summary.get("stopped_at_steady"):
         fc += (f"; stopped at steady after {summary['travel_done'] / s.t0:.3g} t0 of travel "
                f"({100 * summary['travel_saved_fraction']:.0f} % saved)")
-    print(f"{summary['status']}: {s.name} ({args.method}) in {summary['wall_time_s']:.1f} s, "
-          f"{summary['steps']} steps; {fc}; results in {out}")
+    if root:
+        print(f"{summary['status']}: {s.name} ({args.method}) in {summary['wall_time_s']:.1f} s, "
+              f"{summary['steps']} steps; {fc}; results in {out}")
     return 0 if summary["status"] in ("complete", "distorted") else 1
 
 
@@ -364,7 +370,8 @@ def main(argv=None) -> int:
     try:
         return args.fn(args)
     except SceneError as exc:
-        print(f"cutbench: error: {exc}", file=sys.stderr)
+        if is_root():  # under mpiexec every rank refuses alike: one line
+            print(f"cutbench: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("cutbench: interrupted", file=sys.stderr)

@@ -17,6 +17,7 @@ import importlib
 from pathlib import Path
 
 from cutting.errors import SceneError
+from cutting.ranks import check_ranks
 
 
 def default_out(scene, method: str) -> Path:
@@ -41,6 +42,7 @@ def run_scene(scene, method: str, out=None, *, resume: bool = False, progress: b
               ) -> dict:
     """Run ``scene`` with ``method`` into ``out`` (default :func:`default_out`)."""
     scene.check_method(method)
+    check_ranks(scene, method, resume=resume)  # under mpiexec: what stays serial is refused
     out = Path(out) if out is not None else default_out(scene, method)
     return engine(method).run(scene, out, resume=resume, progress=progress)
 
