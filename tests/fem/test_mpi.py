@@ -18,6 +18,9 @@ at the start); the terms themselves are. The number of dead cells must be equal 
 Partition (dolfinx's, checked in the tests): baseline at 4 cells across t0 has 672 cells,
 58 of them the elastic tool; one rank holds 339 cells with the whole tool, the other 333
 workpiece cells and no tool facet (its workpiece boundary still takes part in the contact).
+baseline-rigid at 4: 614 workpiece cells, 305 + 309. Not covered: a tool split over ranks
+(handled — the loop is in global node numbers — but dolfinx kept the tool, a body sharing no
+node with the workpiece, on one rank with 2 and 3 ranks).
 """
 
 from __future__ import annotations
@@ -53,9 +56,9 @@ def _run(args, ranks=None, timeout=300):
                           timeout=timeout)
 
 
-def _steps(tmp_path, steps, *overrides, ranks=None):
+def _steps(tmp_path, steps, *overrides, ranks=None, scene="baseline"):
     out = tmp_path / f"steps-{ranks or 1}.npz"
-    r = _run(["-m", "tests.fem.mpi_steps", "baseline", "4", str(steps), str(out), *overrides],
+    r = _run(["-m", "tests.fem.mpi_steps", scene, "4", str(steps), str(out), *overrides],
              ranks)
     assert r.returncode == 0, r.stderr[-3000:]
     return np.load(out)
@@ -85,10 +88,10 @@ def _compare(s, p):
     return worst
 
 
-def _check_partition(p):
+def _check_partition(p, cells=672, tool=58):
     part = p["partition"]  # (cells, tool cells, owned nodes, contact rows held) per rank
     assert int(p["ranks"]) == 2 and len(part) == 2
-    assert part[:, 0].sum() == 672 and part[:, 1].sum() == 58
+    assert part[:, 0].sum() == cells and part[:, 1].sum() == tool
     assert (part[:, 0] > 0).all()
     assert (part[:, 1] == 0).any(), "the test must cover a rank that holds no tool facet"
 
@@ -109,19 +112,23 @@ def test_first_1000_steps_of_baseline(tmp_path):
 
 
 @needs_mpi
-def test_contact_and_deletion_match_serial(tmp_path):
-    """Baseline at 4 cells across t0 with the cutting speed raised to 100 m/s (contact from
-    step 473, the first cell deleted at step 804): 1000 steps on 1 and 2 ranks equal by the
-    rule of the module doc — penalty contact and friction on both passes (workpiece nodes
-    against the tool's loop, tool nodes against the workpiece's live facets), the clamp and
-    contact readings, element deletion (mass lost, contact candidates and facets following
-    it) and the step."""
+@pytest.mark.parametrize("scene, cells, tool, deletes", [
+    ("baseline", 672, 58, True), ("baseline-rigid", 614, 0, False)])
+def test_contact_and_deletion_match_serial(tmp_path, scene, cells, tool, deletes):
+    """The scene at 4 cells across t0 with the cutting speed raised to 100 m/s, 1000 steps on
+    1 and 2 ranks, equal by the rule of the module doc. ``baseline`` (contact from step 473,
+    the first cell deleted at step 804): penalty contact and friction on both passes
+    (workpiece nodes against the elastic tool's loop, tool nodes against the workpiece's
+    live facets), the clamp and contact readings, element deletion (mass lost, contact
+    candidates and facets following it) and the step. ``baseline-rigid`` (contact from step
+    599, no cell deleted yet): the workpiece nodes against the rigid tool's signed distance,
+    the nodes of the partition interface on both ranks."""
     speed = "process.cutting_speed=100 m/s"
-    s = _steps(tmp_path, 1000, speed)
-    p = _steps(tmp_path, 1000, speed, ranks=2)
-    _check_partition(p)
+    s = _steps(tmp_path, 1000, speed, scene=scene)
+    p = _steps(tmp_path, 1000, speed, ranks=2, scene=scene)
+    _check_partition(p, cells, tool)
     assert np.max(np.abs(s["loads"][:, 0])) > 0.0, "no contact in the window"
-    assert s["dead"][-1] > 0, "no element deleted in the window"
+    assert (s["dead"][-1] > 0) == deletes
     _compare(s, p)
 
 
