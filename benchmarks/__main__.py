@@ -8,6 +8,9 @@ table (``all --json``: one object keyed by benchmark name).
 ``python -m benchmarks effects [OPTIONS]``: the per-step cost of each effect, interleaved in one
 process (:mod:`benchmarks.effect_bench`, ``--help`` for its options, ``--json``); not in ``all``.
 
+``python -m benchmarks mpi [OPTIONS]``: the FE step's cell-steps/s serially and on ``--ranks``
+MPI ranks, and the speed-up (:mod:`benchmarks.mpi_bench`); not in ``all``.
+
 Each benchmark module offers ``parser()`` (its ``argparse`` options), ``measure(args) -> dict``
 (the figures, JSON-ready) and ``show(result)`` (the table); :func:`bench_main` is their common
 ``main``.
@@ -44,6 +47,10 @@ def main(argv=None) -> int:
         from benchmarks import effect_bench
 
         return effect_bench.main(argv) or 0
+    if name == "mpi":
+        from benchmarks import mpi_bench
+
+        return bench_main(mpi_bench, argv)
     if name not in BENCHMARKS and name != "all":
         print(f"benchmarks: error: unknown benchmark {name!r} (benchmarks: "
               f"{', '.join(BENCHMARKS)}, all)", file=sys.stderr)

@@ -14,6 +14,11 @@ means: :mod:`studies.cache`.
 A case whose memory estimate (:mod:`cutting.estimate`) exceeds its share of the available
 memory (one ``jobs``-th) is not run: its summary is ``{"status": "refused", "error": ...}``.
 
+A case may ask for MPI ranks (``Case(..., ranks=2)``, FE only): it is then run by ``mpiexec -n
+ranks`` from its worker (:func:`_worker`), taking that many cores (set ``jobs`` with it in
+mind). Its folder is the same as the serial case's: the result equals the serial one to
+round-off (``tests/fem/test_mpi.py``), so either is the cached result.
+
 The executor is injectable (``executor=`` any ``concurrent.futures.Executor`` factory), so a
 cluster executor (``mpi4py.futures.MPIPoolExecutor``, Dask's ``Client.get_executor()``) can
 replace the default local process pool.
@@ -57,6 +62,7 @@ class Case:
     scene: sc.Scene
     method: str
     label: str = ""
+    ranks: int = 1  # > 1: run under ``mpiexec -n ranks`` (FE only; see :func:`_worker`)
 
     def folder(self, root: Path) -> Path:
         s = self.scene
@@ -75,8 +81,12 @@ def _load_fn(path: str):
     return getattr(importlib.import_module(mod), name)
 
 
-def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int) -> dict:
-    """Run one case in a worker process (arguments are plain strings: picklable anywhere)."""
+def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int,
+            ranks: int = 1) -> dict:
+    """Run one case in a worker process (arguments are plain strings: picklable anywhere).
+    ``ranks`` > 1: the case runs as ``mpiexec -n ranks python -m studies.mpi_case`` (the
+    ``mpiexec`` beside ``sys.executable``), afresh (resume under MPI is refused), its summary
+    read from its folder; a run that fails says why in one line (its stderr's last)."""
     import tempfile
 
     if threads:
@@ -97,6 +107,8 @@ def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int
         finally:
             os.unlink(f.name)
         out.mkdir(parents=True, exist_ok=True)
+        if ranks > 1:
+            return _mpi_case(scene_toml, method, out, run_fn, ranks)
         fn = _load_fn(run_fn)
         try:
             return fn(scene, method, out, resume=state == "partial", progress=False)
@@ -104,6 +116,25 @@ def _worker(scene_toml: str, method: str, folder: str, run_fn: str, threads: int
             _set_aside(out, exc)
             out.mkdir(parents=True)
             return fn(scene, method, out, resume=False, progress=False)
+
+
+def _mpi_case(scene_toml: str, method: str, out: Path, run_fn: str, ranks: int) -> dict:
+    import json
+    import subprocess
+
+    toml = out / "case-scene.toml"
+    toml.write_text(scene_toml)
+    mpiexec = Path(sys.executable).parent / "mpiexec"
+    root = Path(__file__).resolve().parent.parent
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    r = subprocess.run([str(mpiexec), "-n", str(ranks), sys.executable, "-m", "studies.mpi_case",
+                        run_fn, str(toml), method, str(out)], env=env, capture_output=True,
+                       text=True)
+    toml.unlink(missing_ok=True)
+    if r.returncode != 0:
+        lines = [ln for ln in r.stderr.splitlines() if ln.strip()] or [f"exit {r.returncode}"]
+        raise RuntimeError(f"the {ranks}-rank run failed: {lines[-1]}")
+    return json.loads((out / "summary.json").read_text())
 
 
 def _set_aside(folder: Path, why) -> None:
@@ -167,7 +198,7 @@ def run_cases(cases: list[Case], root, *, jobs: int = 1, executor=None, name: st
         futs = {}
         for c in todo:
             f = ex.submit(_worker, c.scene.to_toml(), c.method, str(c.folder(root)), run_fn,
-                          threads)
+                          threads, c.ranks)
             futs[f] = c
         prog.running = min(jobs, len(todo))
         for f in cf.as_completed(futs):

@@ -182,3 +182,25 @@ def test_refusals_under_mpi(tmp_path, args, key):
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and key in lines[0] and lines[0].startswith("cutbench: error:"), lines
     assert "Traceback" not in r.stderr and not out.exists()
+
+
+@needs_mpi
+def test_study_case_requests_ranks(tmp_path):
+    """A study case with ``ranks=2`` (:class:`studies.runner.Case`) runs under ``mpiexec -n 2``
+    from the runner's worker: FE baseline at 2 cells across t0 over 2 µm of travel finishes
+    (summary status complete, ``ranks`` 2, in the case's cache folder, found cached by a second
+    run); the same case with SPH is refused in one line (status failed, the SPH message)."""
+    from cutting import scene as sc
+    from studies.runner import Case, run_cases
+
+    scene = sc.load("baseline", ["resolution.cells_across_t0=2", "process.travel=2e-6 m",
+                                 "outputs.history_samples=10", "outputs.frames=2"])
+    fe, sph = Case(scene, "fem", ranks=2), Case(scene, "sph", ranks=2)
+    out = run_cases([fe, sph], tmp_path, jobs=1)
+    assert out[fe]["status"] == "complete" and out[fe]["ranks"] == 2
+    assert json.loads((fe.folder(tmp_path) / "summary.json").read_text())["ranks"] == 2
+    assert out[sph]["status"] == "failed" and "numba threads" in out[sph]["error"]
+    stamp = (fe.folder(tmp_path) / "summary.json").stat().st_mtime_ns
+    again = run_cases([fe], tmp_path, jobs=1)
+    assert again[fe]["steps"] == out[fe]["steps"]
+    assert (fe.folder(tmp_path) / "summary.json").stat().st_mtime_ns == stamp  # not rerun
