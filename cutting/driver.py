@@ -52,7 +52,9 @@ everything that is not physics:
 - **progress** — :class:`cutting.progress.Progress`, showing the extra columns of the last row.
 
 ``max_steps`` stops the run after that many steps as if killed (history closed, no summary,
-returns None): tests of ``resume`` use it.
+returns None): tests of ``resume`` use it. Under MPI (an engine with ``comm``, e.g. FE) every
+rank steps; rank 0 writes the folder and prints, each rank its own checkpoint
+(:mod:`cutting.ranks`), all return rank 0's summary; ``resume`` is refused.
 """
 
 from __future__ import annotations

@@ -38,6 +38,10 @@ when it is due both bodies are meshed again and the state transferred
 refuses ``element_deletion`` (no chip is deleted). The summary's ``remeshing`` gives the
 count, wall time, transfer energy and mass change (:meth:`FEEngine.remesh_summary`). A
 checkpoint written after a remesh does not resume (the new mesh is not in it): refused.
+
+MPI (``mpiexec -n R``): the model is parallel (:mod:`fem.parallel`); the elastic tool's loop
+and masters are then in global node numbers, the loads this rank's owned nodes summed over
+the ranks, frames and chip measures gathered. FE-remesh is refused (serial gmsh).
 """
 
 from __future__ import annotations
