@@ -108,32 +108,34 @@ def contact_rigid(x, v, cand, g, k, mu, dt, ft, f, loads_pts, loads_f):
 
 
 @njit(cache=True)
-def node_segment_force(a, p0, p1, bxi, dist, x, v, k, mu, dt, ft, f):
-    """Penalty and Coulomb friction between node ``a`` and the segment ``p0``–``p1`` whose
-    nearest point to it is at parameter ``bxi`` and distance ``dist`` (the node is behind the
-    segment: penetrating by ``dist``). The normal points from the node to that nearest point
-    (the gradient of the distance, so the penalty force derives from ½ k g²: conservative); the
-    slip is relative to the segment's velocity at ``bxi``. Adds the forces to ``f`` (the node
-    and, with opposite sign, the segment's ends) and returns (frictional work, spring energy)."""
+def node_segment_force(a, p0, p1, bxi, dist, x, v, xs, vs, k, mu, dt, ft, f, fs):
+    """Penalty and Coulomb friction between node ``a`` (of ``x``, ``v``, ``ft``, ``f``) and the
+    segment ``p0``–``p1`` (nodes of ``xs``, ``vs``, ``fs``: the same arrays, or under MPI the
+    gathered contact rows, :mod:`fem.parallel`) whose nearest point to it is at parameter
+    ``bxi`` and distance ``dist`` (the node is behind the segment: penetrating by ``dist``).
+    The normal points from the node to that nearest point (the gradient of the distance, so
+    the penalty force derives from ½ k g²: conservative); the slip is relative to the
+    segment's velocity at ``bxi``. Adds the forces to ``f`` (the node) and, with opposite
+    sign, to ``fs`` (the segment's ends); returns (frictional work, spring energy)."""
     if dist <= 0.0:
         _release(a, ft)
         return 0.0, 0.0
     px = x[a, 0]
     py = x[a, 1]
-    nx = (x[p0, 0] + bxi * (x[p1, 0] - x[p0, 0]) - px) / dist
-    ny = (x[p0, 1] + bxi * (x[p1, 1] - x[p0, 1]) - py) / dist
+    nx = (xs[p0, 0] + bxi * (xs[p1, 0] - xs[p0, 0]) - px) / dist
+    ny = (xs[p0, 1] + bxi * (xs[p1, 1] - xs[p0, 1]) - py) / dist
     fn = normal_force(k, dist)
-    vmx = (1.0 - bxi) * v[p0, 0] + bxi * v[p1, 0]
-    vmy = (1.0 - bxi) * v[p0, 1] + bxi * v[p1, 1]
+    vmx = (1.0 - bxi) * vs[p0, 0] + bxi * vs[p1, 0]
+    vmy = (1.0 - bxi) * vs[p0, 1] + bxi * vs[p1, 1]
     f_t, dis = _tangential(a, nx, ny, v[a, 0] - vmx, v[a, 1] - vmy, k, fn, mu, dt, ft)
     fx = fn * nx - f_t * ny
     fy = fn * ny + f_t * nx
     f[a, 0] += fx
     f[a, 1] += fy
-    f[p0, 0] -= (1.0 - bxi) * fx
-    f[p0, 1] -= (1.0 - bxi) * fy
-    f[p1, 0] -= bxi * fx
-    f[p1, 1] -= bxi * fy
+    fs[p0, 0] -= (1.0 - bxi) * fx
+    fs[p0, 1] -= (1.0 - bxi) * fy
+    fs[p1, 0] -= bxi * fx
+    fs[p1, 1] -= bxi * fy
     return dis, spring_energy(k, dist, f_t)
 
 
@@ -144,8 +146,17 @@ def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
 
     A node is in contact when it lies inside the loop (crossing-number test) within ``gmax`` of
     the nearest segment (:func:`node_segment_force` on that segment). Returns
-    ``(frictional work, spring energy)``.
+    ``(frictional work, spring energy)``. (:func:`contact_loop` with the loop's nodes in the
+    same arrays.)
     """
+    return contact_loop(x, v, cand, x, v, loop, k, mu, dt, ft, f, f, gmax)
+
+
+@njit(cache=True)
+def contact_loop(x, v, cand, xs, vs, loop, k, mu, dt, ft, f, fs, gmax):
+    """:func:`contact_deformable` of the nodes ``cand`` of ``x``, ``v`` (their forces into
+    ``f``, their friction state ``ft``) against the loop ``loop`` of nodes of ``xs``, ``vs``
+    (their reactions into ``fs``): under MPI the loop is in the gathered contact rows."""
     w_fr = 0.0
     e_pen = 0.0
     nl = loop.shape[0]
@@ -154,10 +165,10 @@ def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
     ymin = np.inf
     ymax = -np.inf
     for j in range(nl):
-        xmin = min(xmin, x[loop[j], 0])
-        xmax = max(xmax, x[loop[j], 0])
-        ymin = min(ymin, x[loop[j], 1])
-        ymax = max(ymax, x[loop[j], 1])
+        xmin = min(xmin, xs[loop[j], 0])
+        xmax = max(xmax, xs[loop[j], 0])
+        ymin = min(ymin, xs[loop[j], 1])
+        ymax = max(ymax, xs[loop[j], 1])
     for i in range(cand.shape[0]):
         a = cand[i]
         px = x[a, 0]
@@ -172,10 +183,10 @@ def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
         for j in range(nl):
             p0 = loop[j]
             p1 = loop[(j + 1) % nl]
-            x0 = x[p0, 0]
-            y0 = x[p0, 1]
-            x1 = x[p1, 0]
-            y1 = x[p1, 1]
+            x0 = xs[p0, 0]
+            y0 = xs[p0, 1]
+            x1 = xs[p1, 0]
+            y1 = xs[p1, 1]
             if (y0 > py) != (y1 > py):
                 xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
                 if px < xc:
@@ -194,7 +205,7 @@ def contact_deformable(x, v, cand, loop, k, mu, dt, ft, f, gmax):
             _release(a, ft)
             continue
         dw, de = node_segment_force(a, loop[bj], loop[(bj + 1) % nl], bxi, math.sqrt(best), x,
-                                    v, k, mu, dt, ft, f)
+                                    v, xs, vs, k, mu, dt, ft, f, fs)
         w_fr += dw
         e_pen += de
     return w_fr, e_pen
@@ -287,8 +298,8 @@ def contact_segments(x, v, slaves, seg, k, mu, dt, ft, f, gmax, box):
         if not behind:
             _release(a, ft)
             continue
-        dw, de = node_segment_force(a, seg[bj, 0], seg[bj, 1], bxi, math.sqrt(best), x, v, k,
-                                    mu, dt, ft, f)
+        dw, de = node_segment_force(a, seg[bj, 0], seg[bj, 1], bxi, math.sqrt(best), x, v, x,
+                                    v, k, mu, dt, ft, f, f)
         w_fr += dw
         e_pen += de
     return w_fr, e_pen

@@ -137,12 +137,28 @@ class ForceForms:
     def complete(self, f) -> np.ndarray:
         """A geometry-numbered nodal force ``f`` (nn, 2) summed over the owned cells only (the
         fused pass): ghost-node contributions added to their owners and the totals sent back
-        to the ghosts, as :meth:`internal_force` does; nothing to do in serial."""
+        to the ghosts, as :meth:`internal_force` does; nothing to do in serial. Only the
+        interface nodes (:meth:`interface`) are copied in and out of the vector."""
         if self.mesh.comm.size == 1:
             return f
+        dofs, geo = self.interface()
         b = self.f_vec.array.reshape(-1, 2)
-        b[:] = f[self.dof_to_geo]
+        b[dofs] = f[geo]
         self.f_vec.scatter_reverse(la.InsertMode.add)
         self.f_vec.scatter_forward()
-        K.to_geometry(b, self.dof_to_geo, f)
+        f[geo] = b[dofs]
         return f
+
+    def interface(self):
+        """(V nodes, geometry nodes) of the partition interface: the ghosts, and the owned
+        nodes some other rank holds a ghost of (found once by a reverse scatter of ones)."""
+        if getattr(self, "_interface", None) is None:
+            imap = self.V.dofmap.index_map
+            b = self.f_vec.array.reshape(-1, 2)
+            b[:] = 0.0
+            b[imap.size_local:] = 1.0
+            self.f_vec.scatter_reverse(la.InsertMode.add)
+            dofs = np.flatnonzero(b[:, 0] > 0.0)
+            b[:] = 0.0
+            self._interface = (dofs, self.dof_to_geo[dofs])
+        return self._interface

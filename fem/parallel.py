@@ -12,10 +12,11 @@ equal, so that every rank moves them as the owner does:
 - contact (:func:`contact_forces`): rigid tool — each node against the signed distance, on
   every copy alike (the friction state too); elastic tool — the tool's boundary loop and the
   workpiece's live boundary facets are global (:class:`Exchange`, in global node numbers), their
-  nodes' positions and velocities gathered to every rank each step. The workpiece nodes are
-  checked against the loop on every copy; the reactions on the loop are summed over the owned
-  nodes (an ``Allreduce``); the tool nodes against the workpiece facets are computed on every
-  rank alike (a replicated set). Each reaction is counted once;
+  nodes' positions and velocities gathered to every rank each step (rows of their own arrays:
+  :func:`fem.contact.contact_loop` takes the loop's nodes apart from the candidates'). The
+  workpiece nodes are checked against the loop on every copy; the reactions on the loop are
+  summed over the owned nodes (an ``Allreduce``); the tool nodes against the workpiece facets
+  are computed on every rank alike (a replicated set). Each reaction is counted once;
 - every sum (kinetic energy, stress work, external power, friction, penalty, mass lost, loads)
   is over the owned nodes / cells and reduced; every decision (distortion, element death,
   step, contact spring limit) is taken on the reduced value, so all ranks take one branch.
@@ -90,15 +91,17 @@ def global_boundary_segments(model, cells) -> np.ndarray:
 class Exchange:
     """The global contact set of an elastic tool: rows ``G`` (global node numbers) = the tool's
     boundary loop first (fixed), then the workpiece boundary-facet nodes (they follow element
-    deletion, :meth:`set_segments`). ``x``/``v`` of these rows are gathered each step
-    (:meth:`gather`); in the kernels they are nodes ``nn + row`` of extended arrays."""
+    deletion, :meth:`set_segments`). :meth:`gather` fills ``x``, ``v`` of the rows (the same on
+    every rank); the kernels take the loop, the tool's masters and the facets as row numbers;
+    ``ft`` holds the friction state of the rows (the masters' is kept across refreshes)."""
 
     def __init__(self, model, loop_gid, master_gid):
         self.model = model
         self.gid = global_ids(model)
         self.loop_gid = np.asarray(loop_gid, dtype=np.int64)
         self.master_gid = np.asarray(master_gid, dtype=np.int64)
-        self.ft_rows = np.zeros((len(self.loop_gid), 2))  # friction state of the tool's rows
+        self.loop = np.arange(len(self.loop_gid), dtype=np.int64)
+        self.ft = np.zeros((len(self.loop_gid), 2))
         self.seg_gid = np.zeros((0, 2), dtype=np.int64)
         self._build()
 
@@ -108,39 +111,39 @@ class Exchange:
 
     def _build(self):
         m = self.model
+        nl = len(self.loop_gid)
         extra = np.setdiff1d(np.unique(self.seg_gid), self.loop_gid)
         self.rows = np.concatenate([self.loop_gid, extra])
-        nn, nl = m.nn, len(self.loop_gid)
-        row_of = {int(g): k for k, g in enumerate(self.rows)}
-        self.loop = nn + np.arange(nl, dtype=np.int64)
-        self.masters = nn + np.array([row_of[int(g)] for g in self.master_gid], dtype=np.int64)
-        self.segments = (nn + np.vectorize(row_of.get, otypes=[np.int64])(self.seg_gid)
-                         if len(self.seg_gid) else np.zeros((0, 2), dtype=np.int64))
+        order = np.argsort(self.rows, kind="stable")
+        def row_of(g):
+            return order[np.searchsorted(self.rows[order], g)].astype(np.int64)
+        self.masters = row_of(self.master_gid)
+        self.segments = np.ascontiguousarray(row_of(self.seg_gid).reshape(-1, 2))
         loc = _local_index(self.gid, self.rows)
         held = loc >= 0
         self.held_rows, self.held_local = np.flatnonzero(held), loc[held]
         own = held.copy()
         own[held] = m.owned_geo[loc[held]]
         self.own_rows, self.own_local = np.flatnonzero(own), loc[own]
-        ng = nn + len(self.rows)
-        self.x = np.zeros((ng, 2))
-        self.v = np.zeros((ng, 2))
-        self.f = np.zeros((ng, 2))
-        self.ft = np.zeros((ng, 2))
-        self.ft[nn: nn + nl] = self.ft_rows
+        n = len(self.rows)
+        self.x = np.zeros((n, 2))
+        self.v = np.zeros((n, 2))
+        self.f = np.zeros((n, 2))
+        self.f_scratch = np.zeros((n, 2))  # reactions of the ghost copies: dropped
+        ft = np.zeros((n, 2))
+        ft[:nl] = self.ft[:nl]
+        self.ft = ft
+        self._buf = np.zeros((n, 4))
 
     def gather(self) -> None:
-        """The extended ``x``, ``v``: local nodes, then the rows from their owners."""
-        m = self.model
-        nn = m.nn
-        buf = np.zeros((len(self.rows), 4))
+        """``x``, ``v`` of the rows, from their owners (one owner per row: the sum is exact)."""
+        m, buf = self.model, self._buf
+        buf[:] = 0.0
         buf[self.own_rows, :2] = m.x[self.own_local, :2]
         buf[self.own_rows, 2:] = m.v[self.own_local]
-        m.comm.Allreduce(MPI.IN_PLACE, buf, op=MPI.SUM)  # one owner per row: exact
-        self.x[:nn] = m.x[:, :2]
-        self.x[nn:] = buf[:, :2]
-        self.v[:nn] = m.v
-        self.v[nn:] = buf[:, 2:]
+        m.comm.Allreduce(MPI.IN_PLACE, buf, op=MPI.SUM)
+        self.x[:] = buf[:, :2]
+        self.v[:] = buf[:, 2:]
 
 
 def split_owned(model, nodes):
@@ -178,22 +181,24 @@ def contact_forces(model, dt) -> tuple[float, float]:
         return w, e
     ex = c.exchange
     ex.gather()
-    nn = model.nn
-    X, V, F, FT = ex.x, ex.v, ex.f, ex.ft
-    FT[:nn] = ft
+    nl = len(ex.loop)
+    F = ex.f
     F[:] = 0.0
-    w1, e1 = C.contact_deformable(X, V, c.cand_own, ex.loop, k, mu, dt, FT, F, c.gmax)
-    R = F[nn:].copy()  # the reactions of the owned nodes on the loop
-    C.contact_deformable(X, V, c.cand_ghost, ex.loop, k, mu, dt, FT, F, c.gmax)
+    # workpiece nodes against the loop, on every copy; the loop's reactions of owned ones only
+    w1, e1 = C.contact_loop(model.x, model.v, c.cand_own, ex.x, ex.v, ex.loop, k, mu, dt, ft,
+                            f_c, F, c.gmax)
+    ex.f_scratch[:nl] = 0.0
+    C.contact_loop(model.x, model.v, c.cand_ghost, ex.x, ex.v, ex.loop, k, mu, dt, ft, f_c,
+                   ex.f_scratch, c.gmax)
+    R = np.ascontiguousarray(F[:nl])
     model.comm.Allreduce(MPI.IN_PLACE, R, op=MPI.SUM)
-    F[nn:] = R
-    lx, ly = X[ex.loop, 0], X[ex.loop, 1]
+    F[:nl] = R
+    # the tool's nodes against the workpiece's live facets: replicated, the same on every rank
+    lx, ly = ex.x[ex.loop, 0], ex.x[ex.loop, 1]
     box = np.array([lx.min() - c.gmax, lx.max() + c.gmax, ly.min() - c.gmax, ly.max() + c.gmax])
-    w2, e2 = C.contact_segments(X, V, ex.masters, ex.segments, k, mu, dt, FT, F, c.gmax, box)
-    f_c[:] = F[:nn]
-    f_c[ex.held_local] += F[nn + ex.held_rows]
-    ft[:] = FT[:nn]
-    ex.ft_rows[:] = FT[nn: nn + len(ex.loop)]
+    w2, e2 = C.contact_segments(ex.x, ex.v, ex.masters, ex.segments, k, mu, dt, ex.ft, F,
+                                c.gmax, box)
+    f_c[ex.held_local] += F[ex.held_rows]
     first = model.comm.rank == 0  # the replicated pass counted once
     return w1 + (w2 if first else 0.0), e1 + (e2 if first else 0.0)
 
