@@ -6,7 +6,7 @@ Run: ``python -m benchmarks mpi [--ranks 2] [--resolution 28] [--steps 500] [--w
 benchmarks.mpi_bench ...``).
 
 The scene (default the report's baseline: +30° rake, elastic tool, friction, bulk viscosity,
-deletion) at ``--resolution`` cells across t0 (28: 22,4xx cells; the issue asks for ≥ 20k) is
+deletion) at ``--resolution`` cells across t0 (28: 27,817 cells; the issue asks for ≥ 20k) is
 built once per run — serially, then under ``mpiexec -n R`` (the ``mpiexec`` beside
 ``sys.executable``) — each a fresh process with one numba thread per process
 (``CUTBENCH_THREADS=1``, so the serial run is one core and R ranks are R cores). Each
