@@ -1,6 +1,7 @@
 """Study ``accuracy_cost``: what accuracy in the cutting force costs in wall time and memory.
 
-For each method, the ``baseline`` resolution ladder of ``fig7`` (the same cached runs): the
+For each method — SPH, FE (erosion) and FE-remesh, the ladder keys of
+:data:`studies.fig7.KEYS` — the resolution ladder of ``fig7`` (the same cached runs): the
 error of each run's steady Fc against one **common reference** — the Richardson-extrapolated Fc
 of the first method in :data:`REFERENCE_ORDER` whose ladder may be fitted
 (:func:`studies.fig7.fit_verdict`: FE erosion only in the asymptotic range), stated in the
@@ -10,6 +11,8 @@ reference, the steady Fc ± 2 SE of each level against its cost instead), and a 
 needed for 10 %, 5 % and 2 % error from a power-law fit ``error = a · time^b`` through the
 ladder (marked "extrapolated" outside the measured range). Against a common reference the error
 of a method includes its bias (e.g. what erosion removes), not only its discretisation error.
+A run that ended before the end of travel (e.g. FE-remesh ``distorted``) or without a steady
+window is listed with its status and no error, and left out of the fit.
 """
 
 from __future__ import annotations
@@ -20,11 +23,20 @@ import numpy as np
 
 from studies import plots
 from studies.base import Study, stopped_note
-from studies.fig7 import SCENES, convergence_table, fit_verdict, ladder_cases, pair_label
+from studies.fig7 import (
+    KEYS,
+    LABELS,
+    SCENES,
+    convergence_table,
+    fit_verdict,
+    ladder_cases,
+    method_key,
+    pair_label,
+)
 
 TARGETS = (0.10, 0.05, 0.02)
 #: which method's extrapolated Fc is the common reference, first that may be fitted
-REFERENCE_ORDER = ("sph", "fem")
+REFERENCE_ORDER = ("sph", "fem", "fem-remesh")
 
 
 def reference(done: dict) -> tuple[float | None, str]:
@@ -33,8 +45,8 @@ def reference(done: dict) -> tuple[float | None, str]:
         _, _, res, _ = convergence_table(done, m, "Fc")
         fit, _why = fit_verdict(done, m, res)
         if fit:
-            label = next((pair_label(c) for c in done if c.method == m), m)
-            return res["f_ext"], (f"the Richardson-extrapolated Fc of {m.upper()} ({label}): "
+            label = next((pair_label(c) for c in done if method_key(c) == m), m)
+            return res["f_ext"], (f"the Richardson-extrapolated Fc of {LABELS[m]} ({label}): "
                                   f"{res['f_ext'] / 1e3:.4g} N/mm")
     return None, ("none — no ladder is in the asymptotic range (see fig7's 'fit' column), so "
                   "no error is estimated; the ladder's forces, wall times and memory are listed")
@@ -59,7 +71,8 @@ def memory_worth_plotting(ladders: dict) -> tuple[bool, str]:
     """(plot memory?, why not). Peak memory says something about a method's cost only where
     the problem's own part — count × the measured bytes per particle or cell of
     :data:`cutting.estimate.MEMORY` — is at least a quarter of the peak; below that every run
-    sits at the process floor (interpreter, numba, dolfinx) and the panel would plot it."""
+    sits at the process floor (interpreter, numba, dolfinx) and the panel would plot it.
+    ``ladders``: ladder key (:data:`studies.fig7.KEYS`) → [(resolution, summary)]."""
     from cutting.estimate import MEMORY
 
     shares = []
@@ -67,7 +80,8 @@ def memory_worth_plotting(ladders: dict) -> tuple[bool, str]:
         for _, s in runs:
             n = s.get("n_particles", s.get("n_cells"))
             if n and s.get("peak_rss_mb"):
-                shares.append(n * MEMORY[m][1] / 1024 ** 2 / s["peak_rss_mb"])
+                shares.append(n * MEMORY[KEYS.get(m, (m,))[0]][1] / 1024 ** 2
+                              / s["peak_rss_mb"])
     if shares and max(shares) >= 0.25:
         return True, ""
     top = f"{100 * max(shares):.1f} %" if shares else "—"
@@ -80,9 +94,11 @@ class AccuracyCost(Study):
     name = "accuracy_cost"
     title = "What accuracy costs: error in Fc vs wall time and memory, per method"
     methods = ("sph", "fem")
+    #: the ladder keys of fig7 (:data:`studies.fig7.KEYS`): both methods and FE-remesh
+    keys = ("sph", "fem", "fem-remesh")
 
     def cases(self, level):
-        return ladder_cases(SCENES, level, self.methods)
+        return ladder_cases(SCENES, level, self.keys)
 
     def write(self, rep, done, root, level):
         rows, table, headline = [], [], {}
@@ -95,9 +111,9 @@ class AccuracyCost(Study):
                      "Fc (what a user of the rule pays), not that of the scene's whole travel.")
             rep.text()
         ladders = {m: sorted(((c.scene.resolution.cells_across_t0, s) for c, s in done.items()
-                              if c.method == m and s.get("status") == "complete"
+                              if method_key(c) == m and s.get("status") == "complete"
                               and s.get("steady")), key=lambda x: x[0])
-                   for m in self.methods}
+                   for m in self.keys}
         mem_ok, mem_why = memory_worth_plotting(ladders)
         fig, axes = plots.figure(2 if mem_ok else 1, 1, width=4.6 if mem_ok else 6.0)
         panels = [("wall_time_s", "wall time [s]")] + (
@@ -126,13 +142,21 @@ class AccuracyCost(Study):
                           f"{s.get('status')}: {s.get('steady_reason', 'no steady window')}"]
                          for c, s in sorted(done.items(), key=lambda kv:
                                             kv[0].scene.resolution.cells_across_t0)
-                         if c.method == m]
+                         if method_key(c) == m]
                 continue
             err = [abs(s["steady"]["Fc"] - ref) / abs(ref) for _, s in runs]
             wall = [s["wall_time_s"] for _, s in runs]
             for (n, s), e in zip(runs, err, strict=True):
                 rows.append([m, n, s.get("n_particles", s.get("n_cells")), s["steady"]["Fc"] / 1e3,
                              100 * e, s["wall_time_s"], s["peak_rss_mb"], s["status"]])
+            # runs that ended early or found no steady window: listed, no error, not fitted
+            rows += [[m, c.scene.resolution.cells_across_t0,
+                      s.get("n_particles", s.get("n_cells")), None, None, s.get("wall_time_s"),
+                      s.get("peak_rss_mb"), f"{s.get('status')}: not in the fit"]
+                     for c, s in sorted(done.items(), key=lambda kv:
+                                        kv[0].scene.resolution.cells_across_t0)
+                     if method_key(c) == m and not (s.get("status") == "complete"
+                                                    and s.get("steady"))]
             for target in TARGETS:
                 tt, kind = time_to_error(wall, err, target)
                 table.append([m, f"{100 * target:.0f} %", tt, kind or "no estimate"])

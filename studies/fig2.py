@@ -11,6 +11,10 @@ mass is removed. Reported: the chip and ε̄p maps at the end of the cut, a movi
 with the methods side by side on one time axis (:mod:`studies.animate`), Fc/Ft histories, mass
 lost, the deleted share of the chip, chip continuity (connected pieces, share of the largest),
 failed particles inside the chip body, dead cells, orphaned nodes and the worst element quality.
+Beside them, FE-remesh (issue 11): the FE model on the ``baseline`` with adaptive remeshing
+and no deletion (:data:`studies.fig7.REMESH`, the same case as fig7's FE-remesh ladder at this
+resolution), with its remesh count and the energy its transfers changed; a run that ended
+``distorted`` is shown at the state where it stopped, with its status.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import numpy as np
 from cutting import results
 from studies import plots
 from studies.base import Study, dissipation, level_scene, percent
+from studies.fig7 import key_scene
 from studies.frames import draw, last_frame, triangle_quality
 from studies.runner import Case
 
@@ -46,8 +51,10 @@ class Fig2(Study):
         hi = level_scene("fig2-death-high", level, n, stop_at_steady=False)
         sph = {m: level_scene("fig2-death-low", level, n, extra, stop_at_steady=False)
                for m, extra in SPH_MODELS.items()}
+        remesh = key_scene("fem-remesh", level, n)
         return [Case(lo, "fem", "FE erosion, critical ε̄p 0.5"),
                 Case(hi, "fem", "FE erosion, critical ε̄p 1.5"),
+                Case(remesh, "fem", "FE-remesh, no deletion"),
                 *(Case(sph[m], "sph", f"SPH {m}") for m in SPH_MODELS)]
 
     def write(self, rep, done, root, level):
@@ -56,7 +63,7 @@ class Fig2(Study):
         fig, axes = plots.figure(ncol, -(-max(len(cases), 1) // ncol), width=4.2, height=3.6)
         for ax in axes.flat[len(cases):]:
             ax.set_visible(False)
-        rows, head = [], {}
+        rows, head, remeshed = [], {}, []
         art = None
         for k, c in enumerate(cases):
             s = done[c]
@@ -76,6 +83,14 @@ class Fig2(Study):
                          s.get("failed_layers", "—"), s.get("dead_cells", "—"),
                          s.get("orphan_nodes", "—"), qmin, dissipation(s),
                          s.get("n_cells", s.get("n_particles")), s.get("wall_time_s")])
+            rm = s.get("remeshing")
+            if rm:
+                remeshed.append(f"{c.label}: {rm['remeshes']} remeshes, {rm['wall_s']:.3g} s "
+                                f"of {s.get('wall_time_s', float('nan')):.3g} s wall, transfers "
+                                f"changed the energy by {rm['transfer_energy']:.3g} J/m "
+                                f"({100 * rm['transfer_energy_share']:.2g} % of the external "
+                                f"work), largest mass change before correction "
+                                f"{100 * rm['mass_change_max']:.2g} %")
             head[c.label] = {"status": s.get("status"),
                              "mass_lost_percent": 100 * s.get("mass_lost_fraction", 0.0),
                              "chip_deleted_percent": percent(s.get("chip_deleted_share")),
@@ -99,6 +114,9 @@ class Fig2(Study):
         plots.save(fig, rep.figure("fig2_forces.png", "Cutting and thrust force histories "
                                    "(thin: samples; bold: moving average over 0.5 t0 of travel)"))
         _movie(rep, cases, root)
+        if remeshed:
+            rep.text("FE-remesh (see the `remesh_cost` study): " + "; ".join(remeshed) + ".")
+            rep.text()
         rep.table("fig2", ["case", "status", "steady Fc N/mm", "steady Ft N/mm", "mass lost %",
                            "chip deleted %", "chip pieces", "largest piece %",
                            "failed in chip %", "failed layers", "dead cells", "orphan nodes",

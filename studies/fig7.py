@@ -2,9 +2,13 @@
 
 SAND97-1961 Fig. 7: "Convergence of the SPH calculation is investigated by examination of the
 convergence of reaction forces and moments on the cutting tool" — +30° rake, t0 = 0.01 in.
-Here both methods run these conditions (SPH ``baseline``, FE ``fig2-death-low``: see
-:data:`SCENES`) on a ladder of resolutions (cells across t0); the report names the separation
-model of each (:mod:`cutting.separation`). The finest three give Richardson's extrapolated value,
+Here three methods run these conditions (SPH ``baseline``, FE ``fig2-death-low`` with element
+death, and FE-remesh — FE on ``baseline`` with adaptive remeshing, no deletion,
+:data:`REMESH` — keyed ``sph``, ``fem``, ``fem-remesh``: see :data:`SCENES`, :func:`method_key`)
+on a ladder of resolutions (cells across t0); the report names the separation model of each
+(:mod:`cutting.separation`). A run that ended before the end of travel (FE-remesh ``distorted``:
+a remesh could not restore the element quality) is listed with its status and left out of
+the fits. The finest three give Richardson's extrapolated value,
 the observed order and Roache's GCI (:mod:`studies.convergence`) — for a method whose chip
 separation is *erosion* (FE element death everywhere) only when the ladder is in the asymptotic
 range (:func:`fit_verdict`): erosion deletes more of the chip as the mesh is refined, so its
@@ -24,39 +28,67 @@ from studies.convergence import noise_pairs, richardson
 from studies.runner import Case
 
 #: quick: SPH at 6 / 9 / 12 across t0 (the separation issue's acceptance ladder; 12 is above
-#: the field's routine 10), FE at 4 / 6 / 9 (erosion is not fitted at these resolutions anyway)
-LADDERS = {"quick": {"sph": (6, 9, 12), "fem": (4, 6, 9)},
-           "standard": {"sph": (10, 20, 40), "fem": (10, 20, 40)},
-           "full": {"sph": (8, 12, 18, 27), "fem": (8, 12, 18, 27)}}
+#: the field's routine 10), FE and FE-remesh at 4 / 6 / 9 (erosion is not fitted at these
+#: resolutions anyway)
+LADDERS = {"quick": {"sph": (6, 9, 12), "fem": (4, 6, 9), "fem-remesh": (4, 6, 9)},
+           "standard": {"sph": (10, 20, 40), "fem": (10, 20, 40), "fem-remesh": (10, 20, 40)},
+           "full": {"sph": (8, 12, 18, 27), "fem": (8, 12, 18, 27),
+                    "fem-remesh": (8, 12, 18, 27)}}
 QUANTITIES = (("Fc", "N/mm", 1e-3), ("Ft", "N/mm", 1e-3), ("M", "N·m/m", 1.0))
 
 
 #: The +30°, t0 = 0.01 in cutting conditions per method. The FE model runs them with element
 #: death at ε̄p = 0.5 and no tearing failure (``fig2-death-low``): with tearing failure a failed
 #: cell keeps no shear stiffness and the mesh folds there (status ``distorted``).
-SCENES = {"sph": "baseline", "fem": "fig2-death-low"}
+SCENES = {"sph": "baseline", "fem": "fig2-death-low", "fem-remesh": "baseline"}
+
+#: FE-remesh (issue 11): the FE model with the ``remeshing`` effect (remesh when the smallest
+#: scaled Jacobian falls below 0.2), no element deletion, tearing only in the parting row
+REMESH = ("fem.effects.remeshing=true", "fem.effects.element_deletion=false",
+          'fem.separation.model="cut_line"')
+#: per ladder key: (engine method, extra overrides)
+KEYS = {"sph": ("sph", ()), "fem": ("fem", ()), "fem-remesh": ("fem", REMESH)}
+#: the report's name of each key
+LABELS = {"sph": "SPH", "fem": "FE", "fem-remesh": "FE-remesh"}
 
 
-def ladder_cases(scenes: dict, level: str, methods=("sph", "fem")) -> list[Case]:
+def method_key(case) -> str:
+    """The ladder key of a case: ``fem-remesh`` for an FE case with the ``remeshing`` effect,
+    else its method."""
+    if case.method == "fem" and "remeshing" in case.scene.effects_for("fem"):
+        return "fem-remesh"
+    return case.method
+
+
+def key_scene(key: str, level: str, n: int, *, stop_at_steady=False):
+    """The scene of ladder key ``key`` at ``n`` cells across t0 (:data:`SCENES`, the extra
+    overrides of :data:`KEYS`), over the whole travel unless ``stop_at_steady``."""
+    return level_scene(SCENES[key], level, n, KEYS[key][1], stop_at_steady=stop_at_steady)
+
+
+def ladder_cases(scenes: dict, level: str, methods=("sph", "fem", "fem-remesh")) -> list[Case]:
     """The resolution ladder, every case over the scene's whole travel: a ladder compares
     levels, so each must average the same stretch of the cut (a run stopped at steady stops
     at its own travel, and the standard error of a run stopped when it first falls under a
-    tolerance is biased low — the "within 2 SE" verdicts and the GCI rest on it)."""
+    tolerance is biased low — the "within 2 SE" verdicts and the GCI rest on it). ``methods``:
+    ladder keys (:data:`KEYS`)."""
     out = []
-    for m in methods:
-        for n in LADDERS[level][m]:
-            out.append(Case(level_scene(scenes[m], level, n, stop_at_steady=False), m,
-                            f"{m} N={n}"))
+    for k in methods:
+        method, extra = KEYS[k]
+        for n in LADDERS[level][k]:
+            out.append(Case(level_scene(scenes[k], level, n, extra, stop_at_steady=False),
+                            method, f"{k} N={n}"))
     return out
 
 
 def convergence_table(done: dict, method: str, quantity: str):
     """(resolutions, values, richardson dict or None, standard errors) of the steady
-    ``quantity`` (standard error: ``quantity_se`` of the steady entry, None where absent)."""
+    ``quantity`` (standard error: ``quantity_se`` of the steady entry, None where absent) of
+    the complete runs of ladder key ``method`` (:func:`method_key`)."""
     pts = sorted((c.scene.resolution.cells_across_t0, s["steady"][quantity],
                   s["steady"].get(f"{quantity}_se"))
                  for c, s in done.items()
-                 if c.method == method and s.get("status") == "complete" and s.get("steady"))
+                 if method_key(c) == method and s.get("status") == "complete" and s.get("steady"))
     ns, vals, ses = [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts]
     if len(pts) < 3:
         return ns, vals, None, ses
@@ -105,7 +137,7 @@ def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
     if not ORDER_BAND[0] <= res["p"] <= ORDER_BAND[1]:
         return False, f"observed order {res['p']:.2g} outside {ORDER_BAND[0]:g}–{ORDER_BAND[1]:g}"
     runs = sorted((c.scene.resolution.cells_across_t0, c, s) for c, s in done.items()
-                  if c.method == method and s.get("status") == "complete" and s.get("steady"))
+                  if method_key(c) == method and s.get("status") == "complete" and s.get("steady"))
     if not any(erosion(c) for _, c, _ in runs):
         return True, "fitted"
     shares = [s.get("chip_deleted_share") for _, _, s in runs[-3:]]
@@ -122,6 +154,27 @@ def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
     return True, "fitted (erosion in the asymptotic range)"
 
 
+def ended_note(rep, done: dict) -> None:
+    """One line naming the runs that ended before the end of travel (status ``distorted``,
+    ``failed``, ...) with the travel they reached: listed, never dropped, and not fitted."""
+    runs = []
+    for c, s in sorted(done.items(), key=lambda kv: (method_key(kv[0]),
+                                                      kv[0].scene.resolution.cells_across_t0)):
+        if s.get("status") == "complete":
+            continue
+        td = s.get("travel_done")
+        at = "" if td is None else f" at {td / c.scene.t0:.2g} t0 of " \
+                                   f"{c.scene.process.travel / c.scene.t0:.2g}"
+        why = (s.get("distortion") or {}).get("reason") or s.get("error")
+        runs.append(f"{LABELS.get(method_key(c), c.method)} N = "
+                    f"{c.scene.resolution.cells_across_t0}: {s.get('status')}{at}"
+                    + (f" ({why})" if why else ""))
+    if runs:
+        rep.text("Ended before the end of travel (listed in the runs table with their status, "
+                 "left out of the fits): " + "; ".join(runs) + ".")
+        rep.text()
+
+
 def _se(v, scale):
     return None if v is None else v * scale
 
@@ -132,18 +185,21 @@ class Fig7(Study):
     figure = ("Fig. 7: convergence of the SPH calculation is investigated by examination of the "
               "convergence of reaction forces and moments on the cutting tool.")
     methods = ("sph", "fem")
+    #: the ladder keys (:data:`KEYS`): both methods and FE-remesh
+    keys = ("sph", "fem", "fem-remesh")
 
     def cases(self, level):
-        return ladder_cases(SCENES, level, self.methods)
+        return ladder_cases(SCENES, level, self.keys)
 
     def write(self, rep, done, root, level):
         fig, axes = plots.figure(3, 1, width=4.2)
         stopped_note(rep, done)
+        ended_note(rep, done)
         rows, headline, noisy, unfitted = [], {}, [], set()
-        pairs_run = {c.method: pair_label(c) for c in done}
+        pairs_run = {method_key(c): pair_label(c) for c in done}
         for k, (q, unit, scale) in enumerate(QUANTITIES):
             ax = axes[0, k]
-            for m in self.methods:
+            for m in self.keys:
                 ns, vals, res, ses = convergence_table(done, m, q)
                 if not ns:
                     continue
@@ -182,7 +238,7 @@ class Fig7(Study):
             ax.minorticks_off()
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-        rep.text("Compared: " + "; ".join(f"{m.upper()} — {lbl}" for m, lbl in
+        rep.text("Compared: " + "; ".join(f"{LABELS[m]} — {lbl}" for m, lbl in
                                           sorted(pairs_run.items())) + ".")
         rep.text()
         if unfitted:
@@ -200,7 +256,7 @@ class Fig7(Study):
                  "discretisation error): " + ("; ".join(noisy) if noisy else "none") + ".")
         rep.text()
         plots.save(fig, rep.figure("fig7_convergence.png",
-                                   "Steady Fc, Ft and M vs resolution, both methods"))
+                                   "Steady Fc, Ft and M vs resolution, each method"))
         rep.table("fig7_gci", ["method", "quantity", "unit", "fit", "coarse", "medium", "fine",
                                "SE coarse", "SE medium", "SE fine",
                                "observed order p", "extrapolated", "GCI fine %",
@@ -213,11 +269,11 @@ class Fig7(Study):
             v = (s.get("steady") or {}).get(key)
             return None if v is None else v / LBF_PER_IN
 
-        lbf = [[c.method, c.scene.resolution.cells_across_t0, lb(s, "Fc"), lb(s, "Fc_se"),
+        lbf = [[method_key(c), c.scene.resolution.cells_across_t0, lb(s, "Fc"), lb(s, "Fc_se"),
                 lb(s, "Ft"), lb(s, "Ft_se"), s.get("status"), chip_pieces(s),
                 percent(s.get("chip_deleted_share")), dissipation(s), s.get("wall_time_s")]
                for c, s in sorted(
-                    done.items(), key=lambda kv: (kv[0].method,
+                    done.items(), key=lambda kv: (method_key(kv[0]),
                                                   kv[0].scene.resolution.cells_across_t0))]
         rep.table("fig7_runs", ["method", "cells across t0", "Fc lbf/in", "Fc SE lbf/in",
                                 "Ft lbf/in", "Ft SE lbf/in", "status", "chip pieces",

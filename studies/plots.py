@@ -8,7 +8,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 METHOD_STYLE = {"sph": dict(color="#1f77b4", marker="o", label="SPH"),
-                "fem": dict(color="#d62728", marker="s", label="FE (element death everywhere: erosion)")}
+                "fem": dict(color="#d62728", marker="s", label="FE (element death everywhere: erosion)"),
+                "fem-remesh": dict(color="#2ca02c", marker="^",
+                                   label="FE-remesh (adaptive remeshing, no deletion)")}
 
 
 def figure(ncols=1, nrows=1, width=5.0, height=3.6, **kw):

@@ -46,16 +46,26 @@ def run(scene, method, out, *, resume=False, progress=False):
     return summary
 
 
-def run_converging(scene, method, out, *, resume=False, progress=False):
+def run_remesh_distorted(scene, method, out, *, resume=False, progress=False):
+    """:func:`run_converging` with the FE-remesh run at 9 cells across t0 ``distorted``."""
+    return run_converging(scene, method, out, resume=resume, progress=progress, distorted_at=9)
+
+
+def run_converging(scene, method, out, *, resume=False, progress=False, distorted_at=None):
     """Manufactured steady forces ``F(N) = F∞ + C N^-p`` (N cells across t0, p = 1.5 for SPH,
-    2 for FE), wall time ∝ N³; counts its calls in ``calls.log``."""
+    2 for FE, 1 for FE-remesh — FE with the ``remeshing`` effect, which also gets a
+    ``remeshing`` summary entry of N remeshes), wall time ∝ N³; counts its calls in
+    ``calls.log``. An FE-remesh run at ``distorted_at`` cells across t0 ends ``distorted`` at
+    half its travel (its steady value still written, as a real one may be: it must not be
+    fitted)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "calls.log", "a") as f:
         f.write("run\n")
     _folder(out, scene, method)
     n = scene.resolution.cells_across_t0
-    p = 1.5 if method == "sph" else 2.0
+    remesh = method == "fem" and "remeshing" in scene.effects_for("fem")
+    p = 1.5 if method == "sph" else 1.0 if remesh else 2.0
     fc = 100e3 + 80e3 * n**-p
     steady = {"Fc": fc, "Ft": 0.3 * fc, "M": 0.01 * fc * 1e-3, "Fc_spread": 1.0,
               "Ft_spread": 1.0, "M_spread": 0.0, "Fc_se": 200.0 * n**-1.5, "Ft_se": 0.0,
@@ -66,5 +76,14 @@ def run_converging(scene, method, out, *, resume=False, progress=False):
                    n_particles=n * n, steady=steady, energy={"balance_error": 0.0},
                    mass_lost_fraction=0.0, versions=results.versions(), peak_rss_mb=50 + n,
                    git_commit="test")
+    if remesh:
+        summary["remeshing"] = {"remeshes": n, "wall_s": 0.01 * n, "gmsh_s": 0.005 * n,
+                                "transfer_energy": -0.01, "transfer_energy_share": -1e-4,
+                                "mass_change_max": 1e-4, "mass_change_sum": 1e-4,
+                                "threshold": 0.2, "every": 0, "events": []}
+        if n == distorted_at:
+            summary.update(status="distorted", travel_done=0.5 * scene.process.travel,
+                           distortion={"reason": "manufactured: remesh could not restore "
+                                                 "the quality"})
     results.write_json_atomic(out / "summary.json", summary)
     return summary

@@ -17,11 +17,14 @@ def test_every_study_has_cases_at_every_level(level):
 
 def test_standard_level_resolutions_and_mass_scaling():
     """Problem: issue 12's standard level — fig7 (and accuracy_cost, the same ladder) at 10 / 20 /
-    40 cells across t0 for both methods, fig3–fig6 at 10–20, mass scaling ×4 in every case
+    40 cells across t0 for each method (SPH, FE, FE-remesh), fig3–fig6 at 10–20, mass scaling ×4 in every case
     that the quick level scales (×25); full: no mass scaling."""
     reg = studies()
-    res = {(c.method, c.scene.resolution.cells_across_t0) for c in reg["fig7"].cases("standard")}
-    assert res == {(m, n) for m in ("sph", "fem") for n in (10, 20, 40)}
+    from studies.fig7 import method_key
+
+    res = {(method_key(c), c.scene.resolution.cells_across_t0)
+           for c in reg["fig7"].cases("standard")}
+    assert res == {(m, n) for m in ("sph", "fem", "fem-remesh") for n in (10, 20, 40)}
     for name in ("fig3", "fig4", "fig5", "fig6"):
         ns = {c.scene.resolution.cells_across_t0 for c in reg[name].cases("standard")}
         assert ns and min(ns) >= 10 and max(ns) <= 20, (name, ns)

@@ -1,8 +1,9 @@
 """Studies end to end on a manufactured engine: cases → runner → report folder.
 
-The stand-in engine returns ``Fc(N) = F∞ + C N^-p`` (p = 1.5 SPH, 2 FE), so fig7 must report
-those orders and F∞, accuracy_cost a falling error, and a report rebuilt from the cache must
-run no simulation.
+The stand-in engine returns ``Fc(N) = F∞ + C N^-p`` (p = 1.5 SPH, 2 FE, 1 FE-remesh), so fig7
+must report those orders and F∞ for each of the three methods, accuracy_cost a falling error,
+and a report rebuilt from the cache must run no simulation. A distorted FE-remesh run must be
+listed with its status and left out of the fits.
 """
 
 from pathlib import Path
@@ -15,6 +16,7 @@ from studies.effect_cost import EffectCost
 from studies.fig7 import Fig7
 
 FAKE = "tests.studies.fake_engine:run_converging"
+FAKE_DISTORTED = "tests.studies.fake_engine:run_remesh_distorted"
 
 
 def n_calls(root: Path) -> int:
@@ -26,11 +28,17 @@ def test_fig7_and_accuracy_cost_reports(tmp_path):
     head = run_study(Fig7(), "quick", root=root, reports=reports, run_fn=FAKE)
     assert head["sph_Fc"]["p"] == pytest.approx(1.5, rel=1e-6)
     assert head["fem_Fc"]["p"] == pytest.approx(2.0, rel=1e-6)
+    assert head["fem-remesh_Fc"]["p"] == pytest.approx(1.0, rel=1e-6)
     assert head["sph_Fc"]["f_ext"] == pytest.approx(100e3, rel=1e-9)
+    assert head["fem-remesh_Fc"]["f_ext"] == pytest.approx(100e3, rel=1e-9)
     readme = (reports / "fig7" / "README.md").read_text()
     assert "fig7_convergence.png" in readme and "Provenance" in readme
+    assert "FE-remesh — FE-remesh separation cut_line" in readme
     assert (reports / "fig7" / "fig7_convergence.png").stat().st_size > 10_000
-    assert (reports / "fig7" / "fig7_gci.csv").read_text().count("\n") == 7  # header + 6
+    # header + 3 methods × 3 quantities
+    assert (reports / "fig7" / "fig7_gci.csv").read_text().count("\n") == 10
+    runs = (reports / "fig7" / "fig7_runs.csv").read_text().splitlines()
+    assert sum(r.startswith("fem-remesh,") for r in runs) == 3
     # manufactured SE 200 N^-1.5 N/m vs level gaps 80e3 (N^-1.5 differences): never within 2 SE
     assert "within 2 combined standard errors" in readme and "SE fine" in (
         reports / "fig7" / "fig7_gci.csv").read_text()
@@ -38,8 +46,62 @@ def test_fig7_and_accuracy_cost_reports(tmp_path):
     head2 = run_study(AccuracyCost(), "quick", root=root, reports=reports, run_fn=FAKE)
     assert n_calls(root) == calls  # same ladder: all cached
     assert head2["sph_t10"] is not None
+    acc = (reports / "accuracy_cost" / "accuracy_cost_runs.csv").read_text().splitlines()
+    assert sum(r.startswith("fem-remesh,") for r in acc) == 3
+    assert "fem-remesh" in (reports / "accuracy_cost" / "time_to_error.csv").read_text()
     report_study(Fig7(), "quick", root=root, reports=reports)  # from the cache only
     assert n_calls(root) == calls
+
+
+def test_distorted_remesh_run_is_listed_and_not_fitted(tmp_path):
+    """Problem: the FE-remesh ladder 4 / 6 / 9 where the run at 9 ends ``distorted`` at half
+    its travel (its summary still has a steady entry). fig7 keeps it in the runs table with
+    status 'distorted', names it in the 'ended before the end of travel' line with its reason,
+    and fits nothing for FE-remesh (two complete runs: no Richardson fit, no GCI row);
+    accuracy_cost lists it with its status and no error; SPH and FE are fitted as before."""
+    import csv
+
+    root, reports = tmp_path / "cache", tmp_path / "reports"
+    head = run_study(Fig7(), "quick", root=root, reports=reports, run_fn=FAKE_DISTORTED)
+    assert "fem-remesh_Fc" not in head and head["fem_Fc"]["p"] == pytest.approx(2.0, rel=1e-6)
+    readme = (reports / "fig7" / "README.md").read_text()
+    assert "Ended before the end of travel" in readme
+    assert "FE-remesh N = 9: distorted at 3 t0 of 6 (manufactured: remesh" in readme
+    with open(reports / "fig7" / "fig7_runs.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r["method"] == "fem-remesh"]
+    assert [(r["cells across t0"], r["status"]) for r in rows] == [
+        ("4", "complete"), ("6", "complete"), ("9", "distorted")]
+    assert "fem-remesh" not in (reports / "fig7" / "fig7_gci.csv").read_text()
+    run_study(AccuracyCost(), "quick", root=root, reports=reports, run_fn=FAKE_DISTORTED)
+    with open(reports / "accuracy_cost" / "accuracy_cost_runs.csv") as f:
+        acc = [r for r in csv.DictReader(f) if r["method"] == "fem-remesh"]
+    assert len(acc) == 3
+    nine = next(r for r in acc if r["cells across t0"] == "9")
+    assert nine["status"].startswith("distorted") and nine["error %"] == ""
+
+
+def test_fig2_has_an_fe_remesh_case(tmp_path):
+    """Problem: fig2 at the quick level on the manufactured engine. Its cases hold one
+    FE-remesh case — FE on the baseline with ``remeshing`` on, no ``element_deletion``,
+    separation ``cut_line`` — which is fig7's FE-remesh case at 6 across t0 (the same scene
+    hash: one cached run for both); its row in fig2.csv carries its status, and the README
+    gives its remesh count (manufactured: N = 6 remeshes)."""
+    import csv
+
+    from studies.fig2 import Fig2
+
+    cases = Fig2().cases("quick")
+    rem = [c for c in cases if c.method == "fem" and "remeshing" in c.scene.effects_for("fem")]
+    assert len(rem) == 1
+    fx = rem[0].scene.effects_for("fem")
+    assert "element_deletion" not in fx and rem[0].scene.separation_for("fem").model == "cut_line"
+    assert rem[0].scene.hash in {c.scene.hash for c in Fig7().cases("quick")}
+    reports = tmp_path / "reports"
+    run_study(Fig2(), "quick", root=tmp_path / "cache", reports=reports, run_fn=FAKE)
+    with open(reports / "fig2" / "fig2.csv") as f:
+        row = next(r for r in csv.DictReader(f) if r["case"] == rem[0].label)
+    assert row["status"] == "complete"
+    assert f"{rem[0].label}: 6 remeshes" in (reports / "fig2" / "README.md").read_text()
 
 
 def test_effect_cost_cases_switch_one_effect_off(tmp_path):
