@@ -7,6 +7,7 @@ from studies.effect_cost import EffectCost
 from studies.fig2 import Fig2
 from studies.fig7 import Fig7
 from studies.force_model import ForceModel
+from studies.remesh_cost import RemeshCost
 from studies.replicas import Replicas
 from studies.sph_figs import Fig3, Fig4, Fig5, Fig6
 from studies.theory_study import TheoryStudy
@@ -14,7 +15,7 @@ from studies.theory_study import TheoryStudy
 
 def studies() -> dict:
     core = [Fig2(), Fig3(), Fig4(), Fig5(), Fig6(), Fig7(), AccuracyCost(), EffectCost(),
-            ForceModel(), Replicas()]
+            ForceModel(), Replicas(), RemeshCost()]
     out = {s.name: s for s in core}
     out["theory"] = TheoryStudy([s for s in core if s.in_report])
     return out
