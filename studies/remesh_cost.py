@@ -35,6 +35,7 @@ from studies import plots
 from studies import remesh_timing as rt
 from studies.base import Study, level_scene
 from studies.fig7 import KEYS, SCENES, key_scene
+from studies.remesh_verdict import events_table, verdict
 from studies.runner import Case
 
 FREQ_RESOLUTION = {"quick": 6, "standard": 10, "full": 16}
@@ -91,6 +92,9 @@ class RemeshCost(Study):
     name = "remesh_cost"
     title = "What FE-remesh costs and what a transfer loses (the report's two objections)"
     methods = ("fem",)
+    #: built by ``cutbench study remesh_cost`` only (its cases and measurement took 134 s of
+    #: CPU, 257 s wall on the loaded 2-core machine: more than the demo's budget leaves)
+    in_report = False
 
     def __init__(self, measure_fn=rt.measure):
         self.measure_fn = measure_fn
@@ -138,7 +142,7 @@ class RemeshCost(Study):
         head.update(self._cost(rep, ok))
         head.update(self._loss(rep, ok))
         head.update(self._frequency(rep, done, root, level))
-        verdict(rep, ok, head)
+        verdict(rep, ok, head, FREQ_TRAVEL_T0, EVERY)
         return head
 
     def _cost(self, rep, ok):
@@ -285,8 +289,9 @@ class RemeshCost(Study):
                  f"{', '.join(map(str, EVERY))} steps; forces over {start:g}–"
                  f"{FREQ_TRAVEL_T0:g} t0 (mean ± batch-means SE of the history rows: the chip "
                  "is still forming, so these compare the runs with each other, not with a "
-                 "steady cut). Whole runs, several side by side in the study pool: their wall "
-                 "shares compare only roughly.")
+                 "steady cut; a run that ended early: over the travel it reached). Whole runs, "
+                 "several side by side in the study pool: their wall shares compare only "
+                 "roughly.")
         rep.text()
         rep.table("remesh_frequency", ["case", "every steps", "status", "travel t0",
                                        "remeshes", "Fc N/mm", "Fc SE N/mm", "Ft N/mm",
@@ -295,8 +300,10 @@ class RemeshCost(Study):
                                        "largest mass change ppm", "remesh % of wall",
                                        "wall s"], rows,
                   caption="Remesh frequency: cumulative peak-ε̄p loss = Σ over the transfers of "
-                          "(peak before − peak after); transfer energy = Σ (K + E_el) lost "
-                          "(negative: gained)")
+                          "(peak before − peak after), signed (a transfer may also raise the "
+                          "peak); transfer energy = Σ (K + E_el) lost (negative: gained)")
+        if cases and cases[0] in done:
+            events_table(rep, cases[0], done[cases[0]])
         if hists:
             fig, axes = plots.figure(2, 1, width=4.6)
             for c, h, fs in hists:
@@ -317,69 +324,9 @@ class RemeshCost(Study):
                 ax.legend(fontsize=7)
             plots.save(fig, rep.figure("remesh_frequency.png",
                                        "Remesh frequency: Fc histories (thin: samples, bold: "
-                                       "moving average over 0.25 t0) and the cumulative loss of "
-                                       "peak ε̄p over the transfers"))
+                                       "moving average over 0.25 t0) and the cumulative, signed "
+                                       "loss of peak ε̄p over the transfers"))
         return head
-
-
-def _range(vals, fmt="{:.3g}") -> str:
-    vals = [v for v in vals if v is not None]
-    if not vals:
-        return "—"
-    lo, hi = min(vals), max(vals)
-    return fmt.format(lo) if lo == hi else f"{fmt.format(lo)} to {fmt.format(hi)}"
-
-
-def verdict(rep, ok: dict, head: dict) -> None:
-    """The closing paragraph: the two objections against the measured numbers (every figure
-    from the tables above; nothing here is typed in)."""
-    if not ok:
-        return
-    cells = [d["cells_old"] for d in ok.values()]
-    steps = [d["cpu_s"]["median"] / d["step_cpu_s"]["median"] for d in ok.values()]
-    b_r, b_s = head.get("exponent_cpu_s"), head.get("exponent_step_cpu_s")
-    freq = {k: v for k, v in head.items() if isinstance(v, dict) and "wall_share" in v}
-    shares = "; ".join(f"{k}: {v['remeshes']} remeshes, "
-                       + ("—" if v["wall_share"] is None else f"{100 * v['wall_share']:.2g} %")
-                       + " of the wall" for k, v in freq.items())
-    trend = ("" if b_r is None or b_s is None else
-             f" Its time grows as cells^{b_r:.2g} against the step's cells^{b_s:.2g}, so a "
-             f"remesh costs {'more' if b_r > b_s else 'fewer'} steps as the mesh is refined "
-             "(over this range).")
-    rep.text("## What the numbers say about the report's two objections")
-    rep.text()
-    rep.text(f"*Cost.* One remesh + transfer costs {_range(steps, '{:.0f}')} steps (CPU time) "
-             f"at {_range(cells, '{:.0f}')} cells.{trend} Over the frequency runs' "
-             f"{FREQ_TRAVEL_T0:g} t0: {shares or '—'}: what remeshing adds to a run is the cost "
-             "per event times how often the mesh must be rebuilt.")
-    rep.text()
-    pk = [head.get(f"peak_eqps_change_percent_r{n}") for n in ok]
-    l2 = [head.get(f"l2_eqps_change_percent_r{n}") for n in ok]
-    integ = [_pct(d["eqps_new"]["integral"], d["eqps_old"]["integral"]) for d in ok.values()]
-    lost = [100 * d["transfer"]["energy_lost"] / d["external_work"] for d in ok.values()
-            if d["external_work"]]
-    mass = [1e6 * d["transfer"]["mass_change"] for d in ok.values()]
-    jump = [100 * d["Fc"]["jump"] / d["Fc"]["mean_before"] for d in ok.values()
-            if d["Fc"]["jump"] is not None and d["Fc"]["mean_before"]]
-    noise = [100 * d["Fc"]["noise"] / d["Fc"]["mean_before"] for d in ok.values()
-             if d["Fc"]["noise"] is not None and d["Fc"]["mean_before"]]
-    q = freq.get("quality only")
-    often = freq.get(f"every {min(EVERY)} steps")
-    cmp = ("" if not (q and often and q["Fc"] and often["Fc"]) else
-           f" Remeshing every {min(EVERY)} steps, the peak ε̄p lost over the transfers adds up "
-           f"to {often['peak_loss']:.3g} ({often['remeshes']} transfers; quality only: "
-           f"{q['peak_loss']:.3g} in {q['remeshes']}), and Fc over the second half of the "
-           f"travel is {_pct(often['Fc'], q['Fc']):+.2g} % from the quality-only run's.")
-    smear = (": the plastic strain is kept in the mean and smeared at its peak" if pk and
-             max(pk) < -5 and max(abs(v) for v in integ) < 2 else "")
-    rep.text(f"*State variables.* Per transfer the peak ε̄p changes by {_range(pk)} % while "
-             f"∫ε̄p dA changes by {_range(integ)} % and ‖ε̄p‖₂ by {_range(l2)} %{smear}. "
-             f"The energy a transfer changes is {_range(lost)} % "
-             f"of the external work so far, the interpolated mass misses by {_range(mass)} ppm "
-             f"before the per-body correction, and Fc on the new mesh differs from the old "
-             f"mesh's over the same steps by {_range(jump)} % of Fc (the window mean itself "
-             f"moves by {_range(noise)} % from one window to the next).{cmp}")
-    rep.text()
 
 
 def _k(v):

@@ -60,8 +60,10 @@ def run(scene, method, out, *, resume=False, progress=False):
     for k in range(40):
         folder.history_row({"time": scene.process.duration * k / 39, "Fc": fc, "Ft": 0.3 * fc})
     folder.close()
-    ev = [{"time": scene.process.duration * (k + 1) / (r + 1), "eqps_max_old": 1.0,
-           "eqps_max_new": 0.6} for k in range(r)]
+    ev = [{"step": 100 * (k + 1), "time": scene.process.duration * (k + 1) / (r + 1),
+           "cells_old": 100, "cells_new": 100, "quality_before": 0.19, "quality_after": 0.5,
+           "wall_s": 0.01, "remesh_s": 0.005, "eqps_max_old": 1.0, "eqps_max_new": 0.6,
+           "energy_lost": -0.001, "mass_change": 1e-6} for k in range(r)]
     every = scene.effects_for("fem")["remeshing"]["every"]
     summary = dict(status="complete", method=method, scene=scene.name, scene_hash=scene.hash,
                    steps=100, wall_time_s=1.0 + 0.01 * r, n_cells=100, steady=None,

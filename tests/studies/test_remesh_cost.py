@@ -17,8 +17,9 @@ Problems:
    remesh cost of (1e-5 c + 2e-7 c^1.5) / (1e-7 c) = 100 + 2 √c steps; the frequency cases
    (R remeshes: 3 on quality only, 5080 steps // every otherwise) must give
    Fc = 1e5 − 10 R N/m, Σ peak-ε̄p loss 0.4 R and a remesh share of the wall of
-   0.01 R / (1 + 0.01 R); the measurement is stored per resolution and not redone, and a
-   report from the cache runs nothing.
+   0.01 R / (1 + 0.01 R), and the quality-only run's events table its 3 remeshes at
+   −40 % peak; the measurement is stored per resolution and not redone, and a report from
+   the cache runs nothing.
 """
 
 import csv
@@ -98,6 +99,9 @@ def test_remesh_cost_report_on_stand_ins(tmp_path):
         rows = {r["case"]: r for r in csv.DictReader(f)}
     assert float(rows["every 100 steps"]["remeshes"]) == 50
     assert float(rows["every 100 steps"]["Fc N/mm"]) == pytest.approx(99.5, rel=1e-9)
+    with open(folder / "remesh_events.csv") as f:  # the quality-only run's 3 remeshes
+        ev = list(csv.DictReader(f))
+    assert len(ev) == 3 and all(float(e["Δ peak %"]) == pytest.approx(-40.0) for e in ev)
     # stored per resolution: a second study run measures nothing, a report runs nothing
     run_study(st, "quick", root=root, reports=reports, run_fn=FAKE)
     report_study(st, "quick", root=root, reports=reports)
