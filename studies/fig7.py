@@ -154,6 +154,20 @@ def fit_verdict(done: dict, method: str, res) -> tuple[bool, str]:
     return True, "fitted (erosion in the asymptotic range)"
 
 
+def ended_values(done: dict, key: str, quantity: str) -> list[tuple[int, float, str]]:
+    """(resolution, value, status) of the runs of ladder key ``key`` that ended before the end
+    of travel, their ``quantity`` over the travel they ran (the steady window, else the last
+    window); drawn hollow in the figure, never fitted."""
+    out = []
+    for c, s in done.items():
+        if method_key(c) != key or s.get("status") == "complete":
+            continue
+        w = s.get("steady") or s.get("last_window") or {}
+        if w.get(quantity) is not None:
+            out.append((c.scene.resolution.cells_across_t0, w[quantity], s.get("status")))
+    return sorted(out)
+
+
 def ended_note(rep, done: dict) -> None:
     """One line naming the runs that ended before the end of travel (status ``distorted``,
     ``failed``, ...) with the travel they reached: listed, never dropped, and not fitted."""
@@ -209,6 +223,12 @@ class Fig7(Study):
                     ax.errorbar(ns, np.array(vals) * scale, yerr=2 * np.array(ses) * scale,
                                 color=st["color"], capsize=2, elinewidth=0.8, fmt="none")
                 fit, why = fit_verdict(done, m, res)
+                early = ended_values(done, m, q)
+                if early:
+                    ax.plot([e[0] for e in early], [e[1] * scale for e in early], ls="none",
+                            marker=st["marker"], color=st["color"], markerfacecolor="none",
+                            label=f"{LABELS[m]} ended early ({', '.join(sorted({e[2] for e in early}))}; "
+                                  "mean before it stopped, not fitted)")
                 if not fit:
                     unfitted.add(f"{m} {q}: {why}")
                     res = None if res is None or not math.isfinite(res["f_ext"]) else res

@@ -28,8 +28,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_fig7_on_dask_equals_local(tmp_path):
-    """fig7's quick ladder (12 cases) through a 2-worker LocalCluster writes the same table, to
-    the byte, as the local process pool."""
+    """fig7's quick ladder (9 cases: SPH, FE, FE-remesh) through a 2-worker LocalCluster writes
+    the same table, to the byte, as the local process pool (header + 3 methods × 3
+    quantities)."""
     conv = "tests.studies.fake_engine:run_converging"
     run_study(Fig7(), "quick", root=tmp_path / "c1", reports=tmp_path / "r1", run_fn=conv,
               jobs=2)
@@ -38,7 +39,7 @@ def test_fig7_on_dask_equals_local(tmp_path):
                   jobs=2, executor=factory)
     a = (tmp_path / "r1" / "fig7" / "fig7_gci.csv").read_text()
     b = (tmp_path / "r2" / "fig7" / "fig7_gci.csv").read_text()
-    assert a == b and a.count("\n") == 7
+    assert a == b and a.count("\n") == 10
 
 
 def test_killed_worker_recomputes_nothing_done(tmp_path):

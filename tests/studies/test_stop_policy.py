@@ -9,7 +9,9 @@ same stretch of the cut, and whose "within 2 SE" verdicts need unbiased standard
 replicas (it weighs the batch-means standard error against the run-to-run spread, and stopping
 the first time the error falls below a tolerance biases it low), fig2 (mass lost and the deleted
 chip share grow with the travel, and its movie and chips compare the methods at one tool
-position) and fig4 (cleavage lines counted over the substrate the scene's travel has passed).
+position), fig4 (cleavage lines counted over the substrate the scene's travel has passed) and
+remesh_cost (its remesh-frequency runs compare forces, remesh counts and losses over one fixed
+stretch of travel).
 ``theory`` reads the other studies' cases. A plain scene as written does not stop.
 """
 
@@ -19,7 +21,8 @@ from cutting import scene as sc
 from studies.base import LEVELS
 from studies.registry import studies
 
-WHOLE_TRAVEL = {"fig2", "fig4", "replicas", "fig5", "fig6", "fig7", "accuracy_cost"}
+WHOLE_TRAVEL = {"fig2", "fig4", "replicas", "fig5", "fig6", "fig7", "accuracy_cost",
+                "remesh_cost"}
 
 
 @pytest.mark.parametrize("level", LEVELS)

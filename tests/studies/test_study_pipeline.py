@@ -13,7 +13,8 @@ import pytest
 from studies.accuracy_cost import AccuracyCost
 from studies.base import report_study, run_study
 from studies.effect_cost import EffectCost
-from studies.fig7 import Fig7
+from studies.fig7 import Fig7, ended_values
+from studies.runner import run_cases
 
 FAKE = "tests.studies.fake_engine:run_converging"
 FAKE_DISTORTED = "tests.studies.fake_engine:run_remesh_distorted"
@@ -57,7 +58,8 @@ def test_distorted_remesh_run_is_listed_and_not_fitted(tmp_path):
     """Problem: the FE-remesh ladder 4 / 6 / 9 where the run at 9 ends ``distorted`` at half
     its travel (its summary still has a steady entry). fig7 keeps it in the runs table with
     status 'distorted', names it in the 'ended before the end of travel' line with its reason,
-    and fits nothing for FE-remesh (two complete runs: no Richardson fit, no GCI row);
+    and fits nothing for FE-remesh (two complete runs: no Richardson fit, no GCI row), but
+    draws it (hollow) at its Fc before it stopped;
     accuracy_cost lists it with its status and no error; SPH and FE are fitted as before."""
     import csv
 
@@ -72,6 +74,11 @@ def test_distorted_remesh_run_is_listed_and_not_fitted(tmp_path):
     assert [(r["cells across t0"], r["status"]) for r in rows] == [
         ("4", "complete"), ("6", "complete"), ("9", "distorted")]
     assert "fem-remesh" not in (reports / "fig7" / "fig7_gci.csv").read_text()
+    # drawn hollow at its value before it stopped (manufactured Fc = 1e5 + 8e4 / 9 N/m)
+    done = run_cases(Fig7().cases("quick"), root, run_fn=FAKE_DISTORTED)
+    assert ended_values(done, "fem-remesh", "Fc") == [(9, pytest.approx(1e5 + 8e4 / 9),
+                                                       "distorted")]
+    assert ended_values(done, "fem", "Fc") == []
     run_study(AccuracyCost(), "quick", root=root, reports=reports, run_fn=FAKE_DISTORTED)
     with open(reports / "accuracy_cost" / "accuracy_cost_runs.csv") as f:
         acc = [r for r in csv.DictReader(f) if r["method"] == "fem-remesh"]
