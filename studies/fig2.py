@@ -13,7 +13,7 @@ lost, the deleted share of the chip, chip continuity (connected pieces, share of
 failed particles inside the chip body, dead cells, orphaned nodes and the worst element quality.
 Beside them, FE-remesh (issue 11): the FE model on the ``baseline`` with adaptive remeshing
 and no deletion (:data:`studies.fig7.REMESH`, the same case as fig7's FE-remesh ladder at this
-resolution), with its remesh count and the energy its transfers changed; a run that ended
+resolution), with its remesh count and the energy its transfers lost; a run that ended
 ``distorted`` is shown at the state where it stopped, with its status.
 """
 
@@ -86,8 +86,8 @@ class Fig2(Study):
             rm = s.get("remeshing")
             if rm:
                 remeshed.append(f"{c.label}: {rm['remeshes']} remeshes, {rm['wall_s']:.3g} s "
-                                f"of {s.get('wall_time_s', float('nan')):.3g} s wall, transfers "
-                                f"changed the energy by {rm['transfer_energy']:.3g} J/m "
+                                f"of {s.get('wall_time_s', float('nan')):.3g} s wall, the transfers "
+                                f"lost {rm['transfer_energy']:.3g} J/m "
                                 f"({100 * rm['transfer_energy_share']:.2g} % of the external "
                                 f"work), largest mass change before correction "
                                 f"{100 * rm['mass_change_max']:.2g} %")

@@ -215,20 +215,21 @@ class Fig7(Study):
             ax = axes[0, k]
             for m in self.keys:
                 ns, vals, res, ses = convergence_table(done, m, q)
+                st = plots.METHOD_STYLE[m]
+                early = ended_values(done, m, q)
+                if early:
+                    ended = ", ".join(sorted({e[2] for e in early}))
+                    ax.plot([e[0] for e in early], [e[1] * scale for e in early], ls="none",
+                            marker=st["marker"], color=st["color"], markerfacecolor="none",
+                            label=f"{LABELS[m]}: {ended} (mean before it stopped; not "
+                                  "fitted)")
                 if not ns:
                     continue
-                st = plots.METHOD_STYLE[m]
                 ax.plot(ns, np.array(vals) * scale, **st)
                 if all(v is not None for v in ses):
                     ax.errorbar(ns, np.array(vals) * scale, yerr=2 * np.array(ses) * scale,
                                 color=st["color"], capsize=2, elinewidth=0.8, fmt="none")
                 fit, why = fit_verdict(done, m, res)
-                early = ended_values(done, m, q)
-                if early:
-                    ax.plot([e[0] for e in early], [e[1] * scale for e in early], ls="none",
-                            marker=st["marker"], color=st["color"], markerfacecolor="none",
-                            label=f"{LABELS[m]} ended early ({', '.join(sorted({e[2] for e in early}))}; "
-                                  "mean before it stopped, not fitted)")
                 if not fit:
                     unfitted.add(f"{m} {q}: {why}")
                     res = None if res is None or not math.isfinite(res["f_ext"]) else res
@@ -257,7 +258,13 @@ class Fig7(Study):
             ax.set_xticks(ticks, [str(t) for t in ticks])
             ax.minorticks_off()
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
+        legend = {}  # one legend for the three panels, below them
+        for ax in axes[0]:
+            for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+                legend.setdefault(lab, h)
+        if legend:
+            fig.legend(list(legend.values()), list(legend), loc="outside lower center",
+                       ncols=min(len(legend), 3), fontsize=8)
         rep.text("Compared: " + "; ".join(f"{LABELS[m]} — {lbl}" for m, lbl in
                                           sorted(pairs_run.items())) + ".")
         rep.text()
