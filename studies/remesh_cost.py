@@ -127,7 +127,10 @@ class RemeshCost(Study):
                  "state variables in the re-mapping process.” Both measured here on FE-remesh "
                  "(the baseline, +30° rake, t0 = 0.01 in; remesh when the smallest scaled "
                  "Jacobian of a live cell falls below 0.2; no element deletion; tearing only in "
-                 "the parting row), at the level's mass scaling.")
+                 "the parting row), at the level's mass scaling. Built by `cutbench study "
+                 f"remesh_cost --level {level}` (not by `cutbench report`); the remesh "
+                 "measurement is stored per resolution under `<cache>/remesh_timing/` and "
+                 "remeasured when the FE code changes, the frequency runs are cached cases.")
         rep.text()
         if not timing:
             rep.text("No remesh timing in the cache (run `cutbench study remesh_cost` without "
@@ -154,7 +157,8 @@ class RemeshCost(Study):
                      f"old model between calls), medians over the calls after the first (the "
                      f"first, which also warms caches, is its own column); the step time is "
                      f"the median of the last {d0['step_wall_s']['n']} steps before the "
-                     f"trigger. Times on a shared 2-core machine (load average "
+                     f"trigger. The old model's ε̄p measures after the calls equal those "
+                     f"before them: {_kept(ok)}. Times on a shared 2-core machine (load average "
                      f"{d0['load_start'][0]:.1f} at the start): the process CPU time is the "
                      "figure to compare (wall time includes other processes' slices); not a "
                      "speed claim.")
@@ -327,6 +331,15 @@ class RemeshCost(Study):
                                        "moving average over 0.25 t0) and the cumulative, signed "
                                        "loss of peak ε̄p over the transfers"))
         return head
+
+
+def _kept(ok: dict) -> str:
+    """'yes' / 'no at N …' / 'not recorded' for the measurements' ``old_state_kept``."""
+    vals = {n: d.get("old_state_kept") for n, d in ok.items()}
+    if any(v is None for v in vals.values()):
+        return "not recorded"
+    bad = [str(n) for n, v in vals.items() if not v]
+    return "yes, at every resolution" if not bad else f"no, at {', '.join(bad)} across t0"
 
 
 def _k(v):

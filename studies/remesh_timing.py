@@ -76,6 +76,7 @@ def force_jump(before, after_new, after_old) -> dict:
         return {"jump": None, "first": None, "noise": None, "window": 0}
     return {"jump": float(new[:w].mean() - old[:w].mean()), "first": float(new[0] - old[0]),
             "noise": float(b[-w:].mean() - b[-2 * w:-w].mean()), "mean_before": float(b[-w:].mean()),
+            "mean_new": float(new[:w].mean()), "mean_old": float(old[:w].mean()),
             "window": int(w)}
 
 
@@ -169,6 +170,7 @@ def measure(scene, *, repeats: int, window: int, step_samples: int, eqps_level: 
     fc_new, ft_new, st_new = _window(eng, window)
     eng.model, eng.info, eng.x_initial = m_old, info_old, x_old
     eng.model.load_state(state)
+    kept = _eqps_of(eng.model, eqps_level) == eq_old  # the remesh calls left the old state
     fc_old, ft_old, st_old = _window(eng, window)
     timed = calls[1:] if len(calls) > 1 else calls  # the first call also warms caches up
     return {**out, "status": "ok", "quality_after": q_new, "cells_old": rep.cells_old,
@@ -180,7 +182,7 @@ def measure(scene, *, repeats: int, window: int, step_samples: int, eqps_level: 
             "transfer": rep.as_dict(), "external_work": w_ext,
             "eqps_old": eq_old, "eqps_new": eq_new, "eqps_level": eqps_level,
             "Fc": force_jump(fc, fc_new, fc_old), "Ft": force_jump(ft, ft_new, ft_old),
-            "window_status": {"new": st_new, "old": st_old},
+            "window_status": {"new": st_new, "old": st_old}, "old_state_kept": kept,
             "load_start": list(load_start), "load_end": list(os.getloadavg())}
 
 

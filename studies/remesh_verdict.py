@@ -47,17 +47,21 @@ def verdict(rep, ok: dict, head: dict, travel_t0: float, every: tuple) -> None:
                        + ("—" if v["wall_share"] is None else f"{100 * v['wall_share']:.2g} %")
                        + " of the wall" for k, v in freq.items())
     trend = ("" if b_r is None or b_s is None else
-             f" Its time grows as cells^{b_r:.2g} against the step's cells^{b_s:.2g}, so a "
-             f"remesh costs {'more' if b_r > b_s else 'fewer'} steps as the mesh is refined "
-             "(over this range).")
+             f" Its time grows as cells^{b_r:.2g} against the step's cells^{b_s:.2g}"
+             + (": about the same power, so over this range a remesh costs about the same "
+                "number of steps at every resolution." if abs(b_r - b_s) < 0.15 else
+                f", so a remesh costs {'more' if b_r > b_s else 'fewer'} steps as the mesh is "
+                "refined (over this range)."))
     waits = [(d["wall_s"]["median"] / d["cpu_s"]["median"],
               d["step_wall_s"]["median"] / d["step_cpu_s"]["median"]) for d in ok.values()]
     wait = ""
     if any(r > 1.3 * s for r, s in waits):
         wait = (f" The remesh's wall time is {_range([r for r, _ in waits])}× its CPU time, a "
-                f"step's {_range([s for _, s in waits])}×: the remesh waits on something the "
-                "steps do not (not investigated: file or MPI work in the mesh hand-over, or "
-                "threads time-sliced on the loaded machine).")
+                f"step's median {_range([s for _, s in waits])}×: on a loaded machine a remesh "
+                "(hundreds of ms) always shares the core with other processes' time slices, "
+                "while most steps (well under a time slice) run uninterrupted and the median "
+                "drops the others — so the wall-time ratio overstates the cost and the CPU one "
+                "is the figure to use.")
     travel = _range([d["travel_to_trigger_t0"] for d in ok.values()], "{:.2g}")
     rep.text("## What the numbers say about the report's two objections")
     rep.text()

@@ -52,7 +52,8 @@ def test_eqps_measures_closed_form():
 
 def test_force_jump_closed_form():
     j = force_jump([10.0, 10.0, 12.0, 12.0], [15.0, 13.0], [11.0, 13.0])
-    assert j == {"jump": 2.0, "first": 4.0, "noise": 2.0, "mean_before": 12.0, "window": 2}
+    assert j == {"jump": 2.0, "first": 4.0, "noise": 2.0, "mean_before": 12.0,
+                 "mean_new": 14.0, "mean_old": 12.0, "window": 2}
     short = force_jump([10.0, 10.0, 12.0, 12.0], [15.0, 13.0], [11.0])  # old mesh inverted
     assert short["window"] == 1 and short["jump"] == 4.0
 
@@ -107,3 +108,35 @@ def test_remesh_cost_report_on_stand_ins(tmp_path):
     report_study(st, "quick", root=root, reports=reports)
     assert calls == [4, 6, 9]
     assert len(list((root / "remesh_timing").glob("quick-r*.json"))) == 3
+
+
+@pytest.mark.slow
+def test_measurement_leaves_the_old_run_intact():
+    """Problem: the FE-remesh baseline at 4 across t0 (quick level), stepped to its first
+    quality trigger. The measurement remeshes there twice, putting the engine back on the old
+    model each time, then continues the old mesh for w = 20 steps with remeshing off. A second,
+    untouched engine stepped to the same trigger and then the same 20 steps must give the same
+    mean Fc to round-off (the fused FE pass sums in a fixed order: bit for bit), and the old
+    model's ε̄p measures must be the same after the remesh calls as before them."""
+    from mpi4py import MPI  # noqa: F401
+
+    from fem import remesh as R
+    from fem.run import FEEngine
+    from studies.fig7 import key_scene
+    from studies.remesh_timing import measure
+
+    scene = key_scene("fem-remesh", "quick", 4)
+    d = measure(scene, repeats=2, window=20, step_samples=10, eqps_level=0.5, max_steps=5000)
+    assert d["status"] == "ok" and d["old_state_kept"]
+    eng = FEEngine(scene)
+    eng.model.threads = 1
+    while not R.needs_remesh(eng.model, threshold=0.2)[0]:
+        assert eng.step() is None
+    assert eng.steps == d["steps_to_trigger"]
+    eng.remeshing = None
+    fc = []
+    for _ in range(d["Fc"]["window"]):
+        assert eng.step() is None
+        fc.append(eng.loads()["clamp"][0])
+    assert np.mean(fc) == pytest.approx(d["Fc"]["mean_old"], rel=1e-12, abs=1e-9)
+    assert d["cells_new"] > 0 and 0.2 <= d["quality_after"] <= 1.0
