@@ -100,6 +100,48 @@ def batch_means_se(f) -> float | None:
     return float(np.sqrt(var / (b * m)))
 
 
+def autocorrelation(f) -> np.ndarray:
+    """Normalised autocorrelation ρ(k), k = 0 … n−1, of the series ``f`` (mean removed; the
+    biased estimator Σ_i x_i x_{i+k} / Σ_i x_i², by FFT); all zeros for a constant series."""
+    x = np.asarray(f, dtype=float) - np.mean(f)
+    n = len(x)
+    size = 1 << (2 * n - 1).bit_length()
+    spec = np.fft.rfft(x, size)
+    acov = np.fft.irfft(spec * np.conj(spec), size)[:n]
+    return acov / acov[0] if acov[0] > 0 else np.zeros(n)
+
+
+def integrated_autocorr_time(f, *, c: float = 5.0) -> tuple[float, bool]:
+    """Integrated autocorrelation time τ = 1 + 2 Σ_{k=1}^{M} ρ(k) of ``f`` [in samples], with
+    Sokal's automatic window: the least M with M ≥ c·τ(M) (Sokal, "Monte Carlo methods in
+    statistical mechanics", 1997, § 3; c = 5). The standard error of the mean of n values is
+    then σ·√(τ/n), and n/τ is the number of effectively independent values. Returns
+    ``(τ, converged)``: ``converged`` is False when no M < n/4 satisfies the rule — the record
+    is then shorter than a few correlation times, and τ (taken at M = n/4) is a lower bound.
+    For AR(1), x_k = φ x_{k−1} + e_k, τ = (1 + φ)/(1 − φ)."""
+    n = len(f)
+    if n < 8:
+        return 1.0, False
+    rho = autocorrelation(f)
+    taus = 2.0 * np.cumsum(rho) - 1.0  # taus[M] = 1 + 2 Σ_{k=1}^{M} ρ(k)
+    lim = max(n // 4, 1)
+    ok = np.arange(lim) >= c * taus[:lim]
+    if ok.any():
+        return float(taus[int(np.argmax(ok))]), True
+    return float(taus[lim - 1]), False
+
+
+def acf_se(f) -> tuple[float | None, float, bool]:
+    """``(se, τ, converged)``: the standard error σ·√(τ/n) of the mean of ``f`` with τ from
+    :func:`integrated_autocorr_time` (σ the standard deviation); se None with fewer than 8
+    values."""
+    f = np.asarray(f, dtype=float)
+    if len(f) < 8:
+        return None, 1.0, False
+    tau, conv = integrated_autocorr_time(f)
+    return float(np.std(f) * np.sqrt(max(tau, 1e-12) / len(f))), tau, conv
+
+
 def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
                  min_fraction: float = 0.2) -> dict | None:
     """Steady means and spreads of ``signals`` over the window found on ``signals[primary]``.

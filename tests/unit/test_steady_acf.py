@@ -1,0 +1,88 @@
+r"""Integrated autocorrelation time and its standard error of the mean (cutting.steady).
+
+Problem: AR(1) ``x_k = φ x_{k−1} + e_k``, e_k ~ N(0, 1) independent, x_0 drawn from the
+stationary law N(0, 1/(1 − φ²)). Closed forms: ρ(k) = φ^k, the integrated autocorrelation
+time τ = 1 + 2 Σ_{k≥1} φ^k = (1 + φ)/(1 − φ), and the standard error of the mean of n values
+σ·√(τ/n) with σ² = 1/(1 − φ²) (n ≫ τ). The estimator's relative standard deviation is about
+√(2(2M + 1)/n) (Sokal 1997, eq. 3.19) with the window M ≈ 5τ; the tolerances below are about
+4 of those.
+"""
+
+import numpy as np
+import pytest
+from numba import njit
+
+from cutting.steady import acf_se, autocorrelation, batch_means_se, integrated_autocorr_time
+
+
+@njit(cache=True)
+def _recur(phi, e):
+    x = e.copy()
+    for k in range(1, len(x)):
+        x[k] = phi * x[k - 1] + e[k]
+    return x
+
+
+def ar1(phi: float, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    e = rng.normal(0.0, 1.0, n)
+    e[0] /= np.sqrt(1.0 - phi**2)  # x_0 from the stationary law
+    return _recur(phi, e)
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.5, 0.9])
+def test_tau_of_ar1_matches_closed_form(phi):
+    """φ = 0, 0.5, 0.9 (τ = 1, 3, 19), n = 10⁶, seed 5: relative sd of τ̂ ≈ 0.5 %, 0.8 %,
+    2.0 %; asserted within 8 %."""
+    x = ar1(phi, 1_000_000, 5)
+    tau, converged = integrated_autocorr_time(x)
+    assert converged
+    assert tau == pytest.approx((1 + phi) / (1 - phi), rel=0.08)
+
+
+def test_autocorrelation_of_ar1_is_geometric():
+    """ρ(k) = φ^k for φ = 0.9, k ≤ 10, n = 10⁶ (sd of ρ̂(k) ≈ √((1+φ²)/(1−φ²)/n) ≈ 0.004)."""
+    rho = autocorrelation(ar1(0.9, 1_000_000, 6))
+    assert rho[0] == 1.0
+    np.testing.assert_allclose(rho[:11], 0.9 ** np.arange(11), atol=0.03)
+
+
+def test_acf_se_of_ar1_matches_closed_form():
+    """φ = 0.8 (τ = 9), n = 4·10⁵, seed 7: se = σ·√(τ/n), σ = 1/√(1 − φ²); within 8 %, and
+    the batch-means se (b = m = 632 ≫ τ) agrees with it within 15 % (its own sd ≈ 2.8 %)."""
+    phi, n = 0.8, 400_000
+    x = ar1(phi, n, 7)
+    exact = np.sqrt((1 + phi) / (1 - phi) / n) / np.sqrt(1 - phi**2)
+    se, tau, converged = acf_se(x)
+    assert converged
+    assert se == pytest.approx(exact, rel=0.08)
+    assert batch_means_se(x) == pytest.approx(exact, rel=0.15)
+
+
+def test_record_shorter_than_its_correlation_is_flagged():
+    """φ = 0.995 (τ = 399) but only n = 400 values (a cut's steady window of ~320 history rows
+    over a slow excursion), seeds 0–199. The exact se is σ·√(τ/n) ≈ 10σ/√n. Such a record
+    cannot measure its own correlation: the sample mean absorbs the excursion, so ρ̂ falls
+    fast and both estimates understate the se. Asserted: most records (≥ 85 %) are marked not
+    converged (no M < n/4 with M ≥ 5τ(M)), and on average both the ⌊√n⌋ batch-means se
+    (m = 20 ≪ τ) and σ·√(τ̂/n) stay below half the exact se — only a longer record tells."""
+    phi, n = 0.995, 400
+    exact = np.sqrt((1 + phi) / (1 - phi) / n) / np.sqrt(1 - phi**2)
+    bm, ac, flags = [], [], []
+    for seed in range(200):
+        x = ar1(phi, n, seed)
+        se, _, converged = acf_se(x)
+        flags.append(converged)
+        ac.append(se)
+        bm.append(batch_means_se(x))
+    assert np.mean(flags) <= 0.15
+    assert np.mean(bm) < 0.5 * exact
+    assert np.mean(ac) < 0.5 * exact
+
+
+def test_short_or_constant_series():
+    """A constant series has ρ ≡ 0 (τ = 1 −, with ρ(0) = 0, the window rule passes at M = 0);
+    too few values give None / not converged."""
+    assert not np.any(autocorrelation(np.ones(100)))
+    assert acf_se([1.0, 2.0, 3.0])[0] is None
+    assert integrated_autocorr_time([1.0, 2.0])[1] is False
