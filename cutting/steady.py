@@ -21,6 +21,10 @@ part of the window is kept), batch means Ȳ_k, and
 a consistent estimate of the asymptotic variance of the mean for a stationary, mixing series
 (batch size ⌊√n⌋ is their recommended rule). For an AR(1) series of correlation ρ and marginal
 standard deviation σ it tends to σ/√n · √((1 + ρ)/(1 − ρ)); for white noise to σ/√n.
+Beside it the window reports the integrated autocorrelation time τ (:func:`integrated_autocorr_time`)
+and σ·√(τ/n): a batch of ⌊√n⌋ rows shorter than τ makes the batch-means se too small, and a
+window shorter than a few τ cannot measure τ at all (``_tau_converged`` false; issue 10: the
+SPH baseline at 12 across t0, window 1.2–6 t0, batches of 0.27 t0 against τ ≥ 0.5 t0).
 
 A run's steady forces (:func:`steady_forces`, what ``summary.json`` reports for both engines)
 are sought only in a history of at least :data:`MIN_ROWS` rows, the t = 0 row included: a run
@@ -147,8 +151,11 @@ def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
     """Steady means and spreads of ``signals`` over the window found on ``signals[primary]``.
 
     Returns ``{"t_start", "t_end", "window_drift_tol", "se_rule", name: mean,
-    name + "_spread": std, name + "_se": batch-means standard error of the mean, ...}`` or
-    None.
+    name + "_spread": std, name + "_se": batch-means standard error of the mean,
+    name + "_se_acf": σ·√(τ/n) (:func:`acf_se`), name + "_tau_s": the integrated
+    autocorrelation time [s] (rows × the mean row interval), name + "_tau_converged": False
+    when the window is too short to measure τ (then both standard errors may understate the
+    uncertainty: the window is shorter than a few correlation times), ...}`` or None.
     """
     t = np.asarray(t, dtype=float)
     win = steady_window(t, signals[primary], tol=tol, min_fraction=min_fraction)
@@ -164,6 +171,12 @@ def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,
         out[f"{name}_se"] = batch_means_se(f)
         if out[f"{name}_se"] is None:
             out[f"{name}_se_reason"] = SE_NONE
+        se_acf, tau, converged = acf_se(f)
+        out[f"{name}_se_acf"] = se_acf
+        out[f"{name}_tau_s"] = tau * float(np.mean(np.diff(t[sel]))) if sel.sum() > 1 else 0.0
+        out[f"{name}_tau_converged"] = converged
+        if se_acf is None:
+            out[f"{name}_se_acf_reason"] = "fewer than 8 values in the window"
     return out
 
 

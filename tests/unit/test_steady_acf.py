@@ -86,3 +86,23 @@ def test_short_or_constant_series():
     assert not np.any(autocorrelation(np.ones(100)))
     assert acf_se([1.0, 2.0, 3.0])[0] is None
     assert integrated_autocorr_time([1.0, 2.0])[1] is False
+
+
+def test_steady_state_reports_tau_and_acf_se():
+    """A steady AR(1) record, φ = 0.9 (τ = 19 rows), n = 2·10⁵ rows every dt = 1e-8 s, mean
+    100, seed 8: the window (m ≥ 1.8·10⁵ rows) reports ``Fc_tau_s`` = τ·dt within 15 % (sd of
+    τ̂ ≈ √(2(2·95 + 1)/m) ≈ 4.6 %), converged, and ``Fc_se_acf`` = σ√(τ/m) within 15 % (half
+    the relative sd of τ̂)."""
+    from cutting.steady import steady_state
+
+    phi, n, dt = 0.9, 200_000, 1e-8
+    f = 100.0 + ar1(phi, n, 8)
+    t = dt * np.arange(n)
+    out = steady_state(t, {"Fc": f})
+    sel = t >= out["t_start"]
+    m = int(sel.sum())
+    tau = (1 + phi) / (1 - phi)
+    assert out["Fc_tau_converged"]
+    assert out["Fc_tau_s"] == pytest.approx(tau * dt, rel=0.15)
+    exact = np.sqrt(tau / m) / np.sqrt(1 - phi**2)
+    assert out["Fc_se_acf"] == pytest.approx(exact, rel=0.15)
