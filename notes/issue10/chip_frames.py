@@ -7,7 +7,17 @@ farthest projection up the rake face from the sharp corner), the number of such 
 the chip thickness t_c [t0] and ratio r = t0/t_c (:func:`cutting.chip.chip_measures`), the
 speed ratio of the chip in contact 1.5–3.5 t0 up the rake (|v|/V: r by mass conservation in a
 steady chip), the stagnation area within t0 of the tip (|v| < 0.1 V) [spacing²], failed
-workpiece particles within 2 t0 of the tip, failed share inside the chip body.
+workpiece particles within 2 t0 of the tip, failed share inside the chip body; ``head``: the
+chip's farthest point up the rake face [t0] (projection from the sharp corner: the chip head
+is past the top of the rake face when it exceeds the face's length, printed in the title);
+``cover``: the share of the 0.5 t0 bins along the rake face under the chip (from the corner to
+the head or the face's top) that hold a touching particle (1: the chip lies on the face
+along its length; low: it arches off the face between the tip and its head); ``nbr``: the
+mean number of workpiece particles within 1.5 spacings of those points (8 on the intact
+lattice, fewer on a free surface or where the chip opens voids); ``fill``: their count × s²
+over the area t_c × 2 t0 they are measured in (1: a dense chip; < 1: voids, or t_c inflated);
+``flux``: fill × v_ratio × t_c / t0, the chip's mass flux over the uncut layer's (1 in a
+steady chip of constant density).
 
     PYTHONPATH=$PWD python notes/issue10/chip_frames.py RUN_FOLDER [RUN_FOLDER ...]
 """
@@ -44,7 +54,19 @@ def frame_row(fr, scene, hist) -> dict:
     sel = (p[:, 1] > t0 + 0.5 * s) & (along >= 1.5 * t0) & (along <= 3.5 * t0) & (dist > 0) & (
         dist < 8 * t0)  # the points chip.chip_thickness measures
     vr = float(np.mean(v[sel] @ up) / V) if sel.sum() >= 3 else float("nan")
+    above = p[:, 1] > t0 + 0.5 * s
+    head = float(along[above].max()) / t0 if above.any() else 0.0
+    face = float(np.linalg.norm(scene.tool.corners()["P2"] - corner)) / t0
+    edges = np.arange(0.0, min(head, face) - 0.25, 0.5)  # 0.5 t0 bins under the chip
+    hit = np.histogram(along[touch] / t0, bins=np.append(edges, edges[-1] + 0.5))[0] if len(
+        edges) else np.zeros(0)
+    cover = float(np.mean(hit > 0)) if len(hit) else float("nan")
     gap = float(dist[sel].min() - 0.5 * s) / t0 if sel.sum() >= 3 else float("nan")
+    i, j = chip.neighbour_pairs(p, 1.5 * s)
+    nb = np.bincount(i, minlength=len(p)) + np.bincount(j, minlength=len(p))
+    nbr = float(np.mean(nb[sel])) if sel.sum() >= 3 else float("nan")
+    fill = float(sel.sum() * s * s / (tc * 2.0 * t0)) if (tc := chip.chip_thickness(
+        p, scene.tool.rake, t0, s, origin=corner)) else float("nan")
     stag = chip.stagnation_area(p, v, V, s, radius=t0, origin=corner) / s**2
     near = np.hypot(q[:, 0], q[:, 1]) < 2 * t0
     travel = fr.time * V / t0
@@ -54,18 +76,23 @@ def frame_row(fr, scene, hist) -> dict:
     tc = m["chip_thickness"]
     return {"travel": travel, "Fc": fc, "lc": lc, "n_touch": int(touch.sum()),
             "tc": (tc / t0) if tc else float("nan"), "r": m["chip_thickness_ratio"] or float("nan"),
-            "v_ratio": vr, "gap": gap, "stag": stag, "failed_tip": int((failed & near).sum()),
+            "v_ratio": vr, "gap": gap, "head": head, "cover": cover, "nbr": nbr,
+            "fill": fill, "flux": fill * vr * tc / t0 if tc else float("nan"),
+            "stag": stag, "failed_tip": int((failed & near).sum()),
             "failed_in_chip": m["failed_in_chip_share"] or 0.0,
             "components": m["chip_components"]}
 
 
 def main(folders) -> None:
-    cols = ("travel", "Fc", "lc", "n_touch", "tc", "r", "gap", "v_ratio", "stag", "failed_tip",
-            "failed_in_chip", "components")
+    cols = ("travel", "Fc", "head", "lc", "cover", "n_touch", "tc", "r", "gap", "v_ratio",
+            "nbr", "fill", "flux",
+            "stag", "failed_tip", "failed_in_chip", "components")
     for folder in folders:
         scene = scene_io.load(f"{folder}/scene.toml")
         hist = read_history(f"{folder}/history.csv")
-        print(f"# {folder}  ({scene.resolution.cells_across_t0} across t0)")
+        face = float(np.linalg.norm(scene.tool.corners()["P2"] - scene.tool.corners()["sharp"]))
+        print(f"# {folder}  ({scene.resolution.cells_across_t0} across t0; rake face "
+              f"{face / scene.t0:.2f} t0 long)")
         print("| " + " | ".join(cols) + " |")
         print("|" + "---|" * len(cols))
         for t, path in frame_files(folder):

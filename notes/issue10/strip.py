@@ -2,10 +2,13 @@
 red), zoomed wide enough to show the chip's curl and its contact with the rake face.
 
     PYTHONPATH=$PWD python notes/issue10/strip.py RUN_FOLDER OUT.png 2 4 6 ...   (travel, t0)
+
+``ZOOM=l,r,b,a`` in the environment sets the view in t0 around the tool tip (default 2,5,1,7).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 
 import matplotlib
@@ -22,6 +25,7 @@ def main(folder, out, travels) -> None:
     scene = scene_io.load(f"{folder}/scene.toml")
     t0, V = scene.t0, scene.process.cutting_speed
     files = frame_files(folder)
+    zoom = tuple(float(v) for v in os.environ.get("ZOOM", "2,5,1,7").split(","))
     ft = np.array([t for t, _ in files]) * V / t0
     ncol = min(4, len(travels))
     nrow = -(-len(travels) // ncol)
@@ -31,7 +35,7 @@ def main(folder, out, travels) -> None:
     for ax, x in zip(axes.flat, travels, strict=False):
         k = int(np.argmin(np.abs(ft - x)))
         fr = read_frame(*files[k])
-        draw(ax, fr, scene, vmax=3.0, zoom=(2, 5, 1, 7),
+        draw(ax, fr, scene, vmax=3.0, zoom=zoom,
              title=f"{scene.resolution.cells_across_t0} across, {ft[k]:.1f} t0")
         bad = (fr.point_data["failed"] > 0.5) & (fr.point_data["body"] == 0)
         ax.scatter(fr.points[bad, 0] * 1e3, fr.points[bad, 1] * 1e3, s=1.5, c="red",
