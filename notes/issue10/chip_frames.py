@@ -7,7 +7,8 @@ farthest projection up the rake face from the sharp corner), the number of such 
 the chip thickness t_c [t0] and ratio r = t0/t_c (:func:`cutting.chip.chip_measures`), the
 speed ratio of the chip in contact 1.5–3.5 t0 up the rake (|v|/V: r by mass conservation in a
 steady chip), the stagnation area within t0 of the tip (|v| < 0.1 V) [spacing²], failed
-workpiece particles within 2 t0 of the tip, failed share inside the chip body; ``head``: the
+workpiece particles within 2 t0 of the tip, ``touch_failed`` the failed share of the particles
+touching the rake face more than 0.5 t0 up from the corner, failed share inside the chip body; ``head``: the
 chip's farthest point up the rake face [t0] (projection from the sharp corner: the chip head
 is past the top of the rake face when it exceeds the face's length, printed in the title);
 ``cover``: the share of the 0.5 t0 bins along the rake face under the chip (from the corner to
@@ -69,6 +70,8 @@ def frame_row(fr, scene, hist) -> dict:
         p, scene.tool.rake, t0, s, origin=corner)) else float("nan")
     stag = chip.stagnation_area(p, v, V, s, radius=t0, origin=corner) / s**2
     near = np.hypot(q[:, 0], q[:, 1]) < 2 * t0
+    face_touch = touch & (along > 0.5 * t0)  # on the rake face, past the corner
+    tf = float(np.mean(failed[face_touch])) if face_touch.any() else float("nan")
     travel = fr.time * V / t0
     th = np.asarray(hist["time"]) * V / t0
     w = np.abs(th - travel) <= 0.15
@@ -79,6 +82,7 @@ def frame_row(fr, scene, hist) -> dict:
             "v_ratio": vr, "gap": gap, "head": head, "cover": cover, "nbr": nbr,
             "fill": fill, "flux": fill * vr * tc / t0 if tc else float("nan"),
             "stag": stag, "failed_tip": int((failed & near).sum()),
+            "touch_failed": tf,
             "failed_in_chip": m["failed_in_chip_share"] or 0.0,
             "components": m["chip_components"]}
 
@@ -86,7 +90,7 @@ def frame_row(fr, scene, hist) -> dict:
 def main(folders) -> None:
     cols = ("travel", "Fc", "head", "lc", "cover", "n_touch", "tc", "r", "gap", "v_ratio",
             "nbr", "fill", "flux",
-            "stag", "failed_tip", "failed_in_chip", "components")
+            "stag", "failed_tip", "touch_failed", "failed_in_chip", "components")
     for folder in folders:
         scene = scene_io.load(f"{folder}/scene.toml")
         hist = read_history(f"{folder}/history.csv")
