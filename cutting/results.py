@@ -89,8 +89,11 @@ SUMMARY_FIELDS: dict[str, tuple[str, str]] = {
     "steady": ("N/m, N", "steady-state Fc, Ft [N/m], M [N] (clamp reading) and Fc_contact, "
                           "Ft_contact, M_contact (contact reading), each with its spread "
                           "(name_spread: std over the steady window) and batch-means "
-                          "standard error of the window mean (name_se), from the drift test "
-                          "of cutting.steady; null when no steady window was found"),
+                          "standard error of the window mean (name_se), beside the "
+                          "integrated autocorrelation time (name_tau_s [s], "
+                          "name_tau_converged) and the se σ√(τ/n) (name_se_acf), from the "
+                          "drift test of cutting.steady; null when no steady window was "
+                          "found"),
     "stopped_at_steady": ("", "whether the run ended at steady before its travel "
                               "(outputs.stop_at_steady, the rule of cutting.stop)"),
     "travel_done": ("m", "tool travel of the run (cutting speed × time reached)"),
