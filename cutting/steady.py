@@ -235,3 +235,13 @@ def no_steady_reason(history: dict, *, tol: float = 0.02) -> tuple[str, dict | N
               f"{gap * scale:.1f} % (allowed: {100 * tol:g} % plus two standard errors; no "
               f"window of at least {100 * LAST_WINDOW:.0f} % of the record passes)")
     return reason, last
+
+
+def conservative_se(steady: dict, name: str) -> float | None:
+    """The larger of the two standard errors of ``name``'s steady mean, batch means
+    (``name_se``) and σ·√(τ/n) (``name_se_acf``); None when neither exists. The one the
+    convergence reports use (fig7, accuracy_cost): a window shorter than the force's
+    correlation makes the ⌊√n⌋ batches too short (issue 10: σ·√(τ/n) was 1.1–2.3× the
+    batch-means value on the SPH baseline), and both are then lower bounds."""
+    vals = [v for v in (steady.get(f"{name}_se"), steady.get(f"{name}_se_acf")) if v is not None]
+    return max(vals) if vals else None

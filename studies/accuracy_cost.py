@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from cutting.steady import conservative_se
 from studies import plots
 from studies.base import Study, stopped_note
 from studies.fig7 import (
@@ -124,7 +125,7 @@ class AccuracyCost(Study):
                 x = [s[key] for _, s in runs]
                 if ref is None:  # no error to plot: what each level yields for its cost
                     fc = [s["steady"]["Fc"] / 1e3 for _, s in runs]
-                    se = [2 * (s["steady"].get("Fc_se") or 0.0) / 1e3 for _, s in runs]
+                    se = [2 * (conservative_se(s["steady"], "Fc") or 0.0) / 1e3 for _, s in runs]
                     ax.errorbar(x, fc, yerr=se, capsize=3, **st)
                     ax.set_xscale("log")
                     for (n, _), xi, yi in zip(runs, x, fc, strict=True):

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from cutting.steady import conservative_se
 from cutting.units import LBF_PER_IN
 from studies import plots
 from studies.base import Study, chip_pieces, dissipation, level_scene, percent, stopped_note
@@ -83,10 +84,11 @@ def ladder_cases(scenes: dict, level: str, methods=("sph", "fem", "fem-remesh"))
 
 def convergence_table(done: dict, method: str, quantity: str):
     """(resolutions, values, richardson dict or None, standard errors) of the steady
-    ``quantity`` (standard error: ``quantity_se`` of the steady entry, None where absent) of
-    the complete runs of ladder key ``method`` (:func:`method_key`)."""
+    ``quantity`` (standard error: the larger of batch means and σ√(τ/n),
+    :func:`cutting.steady.conservative_se`; None where absent) of the complete runs of ladder
+    key ``method`` (:func:`method_key`)."""
     pts = sorted((c.scene.resolution.cells_across_t0, s["steady"][quantity],
-                  s["steady"].get(f"{quantity}_se"))
+                  conservative_se(s["steady"], quantity))
                  for c, s in done.items()
                  if method_key(c) == method and s.get("status") == "complete" and s.get("steady"))
     ns, vals, ses = [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts]
@@ -275,8 +277,12 @@ class Fig7(Study):
         rep.text("Steady values come from the force history by the drift test "
                  "(`cutting.steady`); dashed lines are Richardson's extrapolated values from the "
                  "three finest resolutions, the wide bar on the finest point its GCI, the thin "
-                 "bars ±2 batch-means standard errors of each steady value (SE: ⌊√n⌋ batches, "
-                 "Flegal & Jones 2010).")
+                 "bars ±2 standard errors of each steady value (SE: the larger of ⌊√n⌋ batch "
+                 "means, Flegal & Jones 2010, and σ√(τ/n) with τ the integrated autocorrelation "
+                 "time, Sokal's window: `cutting.steady.conservative_se`). Both are lower bounds "
+                 "when the window is shorter than a few τ, and neither sees a force that switches "
+                 "between chip-flow states over several t0 (notes/issue10_window.md: the SPH "
+                 "baseline does, with failure on the cut line).")
         rep.text()
         rep.text("Differences between levels within 2 combined standard errors "
                  "(2√(SE_a² + SE_b²): the order and GCI of these pairs measure noise, not "

@@ -106,3 +106,15 @@ def test_steady_state_reports_tau_and_acf_se():
     assert out["Fc_tau_s"] == pytest.approx(tau * dt, rel=0.15)
     exact = np.sqrt(tau / m) / np.sqrt(1 - phi**2)
     assert out["Fc_se_acf"] == pytest.approx(exact, rel=0.15)
+
+
+def test_conservative_se_is_the_larger_of_the_two():
+    """``conservative_se``: max(batch means, σ√(τ/n)) where both exist, the one present where
+    only one does, None where neither (a dict stands for a summary's steady entry)."""
+    from cutting.steady import conservative_se
+
+    assert conservative_se({"Fc_se": 1.0, "Fc_se_acf": 2.5}, "Fc") == 2.5
+    assert conservative_se({"Fc_se": 3.0, "Fc_se_acf": 2.5}, "Fc") == 3.0
+    assert conservative_se({"Fc_se": None, "Fc_se_acf": 2.5}, "Fc") == 2.5
+    assert conservative_se({"Fc_se": 1.5}, "Fc") == 1.5
+    assert conservative_se({"Fc_se": None, "Fc_se_acf": None}, "Fc") is None
