@@ -138,7 +138,12 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                                     "falls below this (fem/remesh.py says why 0.2)",
                                gt=0.0, le=1.0),
             "every": Param(None, "also remesh every this many steps (not given: on quality "
-                                 "only)", kind="integer", ge=1)}),
+                                 "only)", kind="integer", ge=1),
+            "boundary": Param("resample", "'resample': the workpiece's boundary re-sampled "
+                                          "to the size field at each remesh, sharp corners "
+                                          "cut off (fem/resample.py); 'keep': every boundary "
+                                          "node kept", kind="choice",
+                              options=("resample", "keep"))}),
 )}
 
 

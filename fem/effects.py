@@ -105,5 +105,5 @@ TABLE = EffectTable("fem", order=ORDER, phases=PHASES, rows=[
     # the elastic tool is a body of cells, meshed and clamped by fem.run; nothing to add here
     Row("elastic_tool"),
     # remeshing replaces the model between steps (fem.run.FEEngine, fem.remesh_scene)
-    Row("remeshing", params=("threshold", "every")),
+    Row("remeshing", params=("threshold", "every", "boundary")),
 ])

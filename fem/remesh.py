@@ -50,7 +50,10 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 # minimum scaled Jacobian at 6, 9 and 12)
 #: the gmsh tries in turn (2-D algorithm, split): frontal-Delaunay for quads, frontal-Delaunay,
 #: Delaunay — each recombined by blossom — then the split fallback (module doc), whose halved
-#: boundary facets stay in later remeshes (the boundary nodes are kept), so it comes last
+#: boundary facets stay in later remeshes (the boundary nodes are kept), so it comes last.
+#: The next is tried when blossom leaves triangles or the mesh's quality is below
+#: :func:`remesh`'s ``min_quality`` (rake0 at 6 across t0, 28 % of travel: frontal-Delaunay
+#: for quads put a 177.5° corner on the chip's free surface, 0.043; frontal-Delaunay 0.52)
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
@@ -173,10 +176,18 @@ def size_field(scene):
 
 
 def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
-           comm=None) -> MeshBundle:
+           comm=None, *, resample: dict | None = None, stats: dict | None = None,
+           min_quality: float = 0.3) -> MeshBundle:
     """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
-    ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc)."""
+    ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
+    ``resample`` ``{body tag: fixed (nn,) bool}``: the boundary of those bodies re-sampled
+    (:func:`fem.resample.resample_loop`, the ``fixed`` nodes and every tagged node kept); the
+    others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
+    :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
+    and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
+    tries of :data:`ATTEMPTS` are taken in turn until one's smallest scaled Jacobian reaches
+    ``min_quality``; else the best of them is returned."""
     import gmsh
     from mpi4py import MPI
 
@@ -189,50 +200,130 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     if init_here:
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
+    geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats)
+    best = None
     try:
         for algorithm, split in ATTEMPTS:
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
-                    ok = _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split)
+                    ok = _build(gmsh, geometry, size, tags, algorithm, split)
                     if not ok:
                         continue
                 data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
-                q = mesh_quality(data.mesh).min()
-                if not q > 0.0:
-                    raise RuntimeError(f"remeshed cell with scaled Jacobian {q:.3g} <= 0")
-                return MeshBundle(data.mesh, data.cell_tags, data.facet_tags)
+                q = comm.allreduce(float(mesh_quality(data.mesh).min(initial=np.inf)),
+                                   op=MPI.MIN)
+                if best is None or q > best[0]:
+                    best = (q, MeshBundle(data.mesh, data.cell_tags, data.facet_tags))
+                if q >= min_quality:
+                    break
             finally:
                 gmsh.model.remove()
-        raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
+        if best is None:
+            raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
+        if not best[0] > 0.0:
+            raise RuntimeError(f"remeshed cell with scaled Jacobian {best[0]:.3g} <= 0")
+        return best[1]
     finally:
         if init_here:
             gmsh.finalize()
 
 
-def _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split) -> bool:
-    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
-    geo = gmsh.model.geo
-    lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
+def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
+    """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
+    boundary loops, re-sampled for the bodies in ``resample``."""
+    from .resample import LoopReport
+
     sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
     for t, nodes in tags.items():
         sets[t][np.asarray(nodes, dtype=np.int64)] = True
-    surfaces = {}
-    all_lines = []
+    tagged = np.zeros(x.shape[0], dtype=bool)
+    for s in sets.values():
+        tagged |= s
+    out = {}
+    reports: dict = {}
+
+    def others(body):  # the other bodies' boundary facets (m, 2, 2)
+        seg = [C.boundary_segments(cells[np.asarray(s)], sign0[np.asarray(s)], x.shape[0])
+               for b, s in bodies.items() if b != body]
+        seg = np.vstack(seg) if seg else np.empty((0, 2), dtype=np.int64)
+        return x[seg][..., :2]
+
     for body, sel in bodies.items():
         sel = np.asarray(sel, dtype=np.int64)
-        loops = boundary_loops(x, cells[sel], sign0[sel])
+        out[body] = []
+        for loop in boundary_loops(x, cells[sel], sign0[sel]):
+            p = x[loop, :2]
+            if body in resample:
+                fixed = tagged[loop] | np.asarray(resample[body], dtype=bool)[loop]
+                p, src, rep = _resample_safe(p, fixed, size, others(body))
+            else:
+                src = np.arange(len(loop))
+                a = polygon_area(p)
+                rep = LoopReport(len(loop), len(loop), 0, a, a, 0.0)
+            reports.setdefault(body, []).append(rep)
+            ftags = []
+            n_old = len(loop)
+            for k in range(len(p)):
+                a, b = src[k], src[(k + 1) % len(p)]
+                same = a >= 0 and b >= 0 and (b - a) % n_old == 1  # an old facet, kept
+                ftags.append([t for t in tags if same and sets[t][loop[a]]
+                              and sets[t][loop[b]]])
+            out[body].append((p, ftags))
+    if stats is not None:
+        stats["loops"] = reports
+        stats["area_change"] = {b: float(sum(r.area_new - r.area_old for r in rs))
+                                for b, rs in reports.items()}
+        stats["deviation"] = float(max((r.deviation for rs in reports.values() for r in rs),
+                                       default=0.0))
+    return out
+
+
+def _resample_safe(p, fixed, size, other, tries: int = 4):
+    """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
+    where the new loop crosses itself or another body's boundary (``other`` segments) fixed
+    and the loop re-sampled again; after ``tries`` the old loop is kept as it is. Crossings
+    within 3 sizes of one of the old loop's own (a contact penetrating by the penalty law)
+    do not count."""
+    from .resample import LoopReport, crossings, resample_loop
+
+    fixed = fixed.copy()
+    before = np.vstack([crossings(p), crossings(p, other)])  # the old loop's (contact)
+
+    def new_hits(q):
+        hits = np.vstack([crossings(q), crossings(q, other)])
+        if len(before) and len(hits):
+            d = np.hypot(*(hits[:, None] - before[None]).transpose(2, 0, 1)).min(axis=1)
+            hits = hits[d > 3.0 * np.array([size(a, b) for a, b in hits])]
+        return hits
+
+    for _ in range(tries):
+        q, src, rep = resample_loop(p, fixed, size)
+        hits = new_hits(q)
+        if not len(hits):
+            return q, src, rep
+        for c in hits:
+            fixed |= np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
+    a = polygon_area(p)
+    return p, np.arange(len(p)), LoopReport(len(p), len(p), 0, a, a, 0.0)
+
+
+def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
+    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
+    geo = gmsh.model.geo
+    lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
+    surfaces = {}
+    all_lines = []
+    for body, loops in geometry.items():
         curve_loops = []
-        for loop in loops:
-            pts = [geo.addPoint(float(x[n, 0]), float(x[n, 1]), 0.0) for n in loop]
+        for p, ftags in loops:
+            pts = [geo.addPoint(float(a), float(b), 0.0) for a, b in p]
             lines = []
-            for k in range(len(loop)):
-                a, b = loop[k], loop[(k + 1) % len(loop)]
-                ln = geo.addLine(pts[k], pts[(k + 1) % len(loop)])
+            for k in range(len(p)):
+                ln = geo.addLine(pts[k], pts[(k + 1) % len(p)])
                 lines.append(ln)
-                for t in tags:
-                    if sets[t][a] and sets[t][b]:
-                        lines_of_tag[t].append(ln)
+                for t in ftags[k]:
+                    lines_of_tag[t].append(ln)
             all_lines += lines
             curve_loops.append(geo.addCurveLoop(lines))
         surfaces[body] = geo.addPlaneSurface(curve_loops)

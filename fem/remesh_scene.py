@@ -21,10 +21,18 @@ import time
 
 import numpy as np
 
+from cutting.laws import M_RHO
+
+from . import contact as C
 from . import mesh as fmesh
 from . import remesh as R
 from . import restart as RS
 from . import run as frun
+
+#: a workpiece boundary node within this × the fine spacing of the tool's boundary is in
+#: contact: kept by the re-sampling (contact of the other new boundary points is made again
+#: by the penalty law from their positions, which lie on the old boundary)
+CONTACT_GAP = 0.1
 
 
 def remesh_engine(engine):
@@ -40,7 +48,12 @@ def remesh_engine(engine):
     tags = {fmesh.BOTTOM: info["driven"]}
     if "clamp" in info:
         tags[fmesh.CLAMP] = info["clamp"]
-    bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags)
+    resample = {}
+    if (engine.remeshing or {}).get("boundary", "resample") == "resample":
+        resample[fmesh.WORKPIECE] = contact_nodes(m, bodies, CONTACT_GAP * scene.fine_spacing)
+    stats: dict = {}
+    bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags,
+                      resample=resample, stats=stats)
     t_mesh = time.perf_counter() - t0
     new_body = fmesh.cell_bodies(bundle)
     out = {}
@@ -52,17 +65,50 @@ def remesh_engine(engine):
         out["info"] = frun.equip(scene, new, new_body, driven, clamp)
 
     u = m.x[:, :2] - engine.x_initial
-    new, u_new, report = _restart_by_body(m, bundle, scene, bodies, new_body, u, setup)
+    padding = 1e-10 + 1.5 * stats["deviation"]  # new points outside the old mesh (resample)
+    new, u_new, report = _restart_by_body(m, bundle, scene, bodies, new_body, u, setup, padding)
     engine.model, engine.info = new, out["info"]
     engine.x_initial = new.x[:, :2] - u_new
     report.remesh_s = t_mesh
+    area = stats["area_change"].get(fmesh.WORKPIECE, 0.0)
+    rho0 = float(m.mats[0, M_RHO])  # the workpiece's density (as the model runs it) [kg/m³]
+    chip = rho0 * scene.t0 * scene.process.cutting_speed * m.time  # the material cut so far
+    report.boundary = {"area_change": area, "mass_change": rho0 * area, "chip_mass": chip,
+                       "mass_change_chip": (rho0 * area / chip) if chip > 0 else 0.0,
+                       "transfer_mass_change_chip": ((report.mass_interpolated
+                                                     - report.mass_old) / chip)
+                       if chip > 0 else 0.0,
+                       "deviation": stats["deviation"],
+                       "corners_cut": int(sum(r.cut for r in stats["loops"][fmesh.WORKPIECE])),
+                       "nodes_old": int(sum(r.n_old for r in stats["loops"][fmesh.WORKPIECE])),
+                       "nodes_new": int(sum(r.n_new for r in stats["loops"][fmesh.WORKPIECE]))}
     report.wall_s = time.perf_counter() - t0
     report.cpu_s = time.process_time() - c0
     return report
 
 
-def _restart_by_body(m, bundle, scene, bodies, new_body, u, setup):
+def _restart_by_body(m, bundle, scene, bodies, new_body, u, setup, padding=1e-10):
     """:func:`fem.restart.restart` with one transfer per body."""
     pairs = [(old, np.flatnonzero(new_body == b)) for b, old in bodies.items()]
     return RS.restart(m, bundle, frun.material_rows(scene), pairs=pairs, extra_nodal=u,
-                      setup=setup)
+                      setup=setup, padding=padding)
+
+
+def contact_nodes(m, bodies, gap: float) -> np.ndarray:
+    """(nn,) bool: the workpiece's boundary nodes within ``gap`` [m] of the tool's boundary
+    (in contact, or penetrating by less than ``gap``: kept by the re-sampling); all False
+    without a tool body."""
+    out = np.zeros(m.x.shape[0], dtype=bool)
+    if fmesh.TOOL not in bodies:
+        return out
+    w, t = bodies[fmesh.WORKPIECE], bodies[fmesh.TOOL]
+    pts = np.unique(C.boundary_segments(m.cells[w], m.sign0[w], m.x.shape[0]))
+    seg = C.boundary_segments(m.cells[t], m.sign0[t], m.x.shape[0])
+    a, b = m.x[seg[:, 0], :2], m.x[seg[:, 1], :2]
+    p = m.x[pts, :2]
+    ab = b - a
+    r = p[:, None, :] - a[None, :, :]
+    s = np.clip(np.sum(r * ab[None], axis=2) / np.sum(ab * ab, axis=1)[None], 0.0, 1.0)
+    d = np.hypot(*(r - s[..., None] * ab[None]).transpose(2, 0, 1)).min(axis=1)
+    out[pts[d < gap]] = True
+    return out

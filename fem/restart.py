@@ -19,21 +19,26 @@ transfer left outside the yield surface back onto it — booked by the kernel as
 The energy lost by the transfer, ``ΔE = (K + E_el)_old − (K + E_el)_new`` (K = ½ Σ m v² with
 the nodal masses, E_el of :func:`fem.transfer.elastic_energy` with the transferred stress
 before that return), is booked as :attr:`fem.records.Energies.remesh` (part of 'other').
-The interpolated density conserves mass only to the interpolation error (a few 1e-6 of the
-body per transfer in the tests, up to 7e-5 in the baseline cut): the new cell masses of each
-body are then scaled by one factor to that body's old mass, so no mass is lost or gained; the
-report (:class:`Report`) gives the interpolated mass before that correction
-(``mass_interpolated``, :attr:`Report.mass_change`) and the energy change.
+The cell masses are not taken from the interpolated density (point samples of a density
+that jumps between old cells: up to 1.9 % of the chip's mass missed late in the baseline) but
+from the exact overlaps of new and old cells (:func:`fem.remap.overlap_masses`: each new cell
+the old mass it covers, spread as a constant density): the old mass to round-off where the
+new boundary is the old one, less the material a re-sampled boundary leaves out
+(:mod:`fem.resample`). The new cell masses of each body are then scaled by one factor to that
+body's old mass, so no mass is lost or gained; the report (:class:`Report`) gives the mass
+before that correction (``mass_interpolated``, :attr:`Report.mass_change`) and the energy
+change.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from . import kernels as K
 from . import mesh as fmesh
+from . import remap as RM
 from . import transfer as TR
 from .model import ExplicitModel
 
@@ -59,6 +64,7 @@ class Report:
     wall_s: float = 0.0
     remesh_s: float = 0.0  # the gmsh part, when a caller remeshed (fem.remesh_scene)
     cpu_s: float = 0.0
+    boundary: dict = field(default_factory=dict)  # the re-sampling's figures (fem.remesh_scene)
 
     @property
     def energy_lost(self) -> float:
@@ -96,7 +102,7 @@ def kinetic(model) -> float:
 
 
 def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=None,
-            criterion_cells=None):
+            criterion_cells=None, padding: float = 1e-10):
     """(new model on ``bundle`` (:class:`fem.mesh.MeshBundle`), transferred ``extra_nodal``,
     :class:`Report`). ``materials``: the material rows the old model was built with (its own
     table may be scaled by an effect); cell materials from ``bundle.cell_tags`` (body tag − 1,
@@ -104,7 +110,8 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     transfer per pair (one per body: no value crosses between bodies; default: the live old
     cells onto all new cells); ``setup(new, bundle)``: boundary conditions and contact;
     ``criterion_cells`` (nc_new,) bool: where the failure criterion acts (None: the transferred
-    locus, a cell whose points' mean indicator is ≥ ½)."""
+    locus, a cell whose points' mean indicator is ≥ ½); ``padding`` [m]: how far outside the
+    old cells a new point may lie (:func:`fem.transfer.transfer`)."""
     import time
 
     t_start = time.perf_counter()
@@ -122,7 +129,8 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     new_nodal = np.zeros((msh.geometry.x.shape[0], nodal.shape[1]))
     new_pts = np.zeros((len(body),) + pts.shape[1:])
     for old_cells, new_cells in pairs:
-        n_k, p_k = TR.transfer(model.mesh, old_cells, msh, nodal, pts, new_cells)
+        n_k, p_k = TR.transfer(model.mesh, old_cells, msh, nodal, pts, new_cells,
+                                padding=padding)
         mine = np.unique(np.asarray(msh.geometry.dofmaps[0])[np.asarray(new_cells)])
         new_nodal[mine] = n_k[mine]
         new_pts[np.asarray(new_cells)] = p_k
@@ -141,8 +149,16 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     for name, val in (("eqps", eqps), ("T", T), ("failed", failed)):
         if len(getattr(new, name)):
             getattr(new, name)[:] = val
-    # cell masses from the transferred current density (ρ0 × area would not conserve mass)
-    rho = new_pts[..., 7].mean(axis=1)
+    # cell masses: the old mass each new cell overlaps (fem.remap; ρ0 × area would not
+    # conserve mass, nor would the interpolated density), spread as a constant density
+    rho_old = model.cell_mass.sum(axis=1) / np.where(model.area > 0.0, model.area, 1.0)
+    rho = np.zeros(len(body))
+    area_new = RM.quad_areas(new.x, new.cells)
+    for old_cells, new_cells in pairs:
+        nc_ = np.asarray(new_cells)
+        m_c = RM.overlap_masses(model.x, model.cells[np.asarray(old_cells)],
+                                rho_old[np.asarray(old_cells)], new.x, new.cells[nc_])
+        rho[nc_] = m_c / area_new[nc_]
     K.cell_mass_matrix(new.x, new.cells, rho, new.cell_mass)
     m_interp = float(new.cell_mass.sum())
     for old_cells, new_cells in pairs:  # one factor per body: its old mass (module doc)

@@ -85,7 +85,8 @@ def _extrapolation():
     return np.linalg.inv(A)
 
 
-def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None):
+def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None, *,
+             padding: float = 1e-10):
     """Nodal and quadrature-point fields of ``old_mesh`` (restricted to ``old_cells``) on
     ``new_mesh`` (restricted to ``new_cells``, default all).
 
@@ -93,7 +94,10 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None):
     cell and Gauss point. Returns ``(nodal_new (nn_new, k), points_new (len(new_cells), nq,
     m))`` in the new mesh's geometry-node numbering (zero on nodes of no cell of
     ``new_cells``) and in the order of ``new_cells``. Raises if a new node or point lies in
-    no old cell of ``old_cells`` (the extra component of ones, module doc).
+    no old cell of ``old_cells`` (the extra component of ones, module doc); a point
+    within ``padding`` [m] of an old cell takes the value of the nearest old cell there
+    (its bilinear map extrapolated: exact for a linear field), the margin a re-sampled
+    boundary needs (:mod:`fem.resample`).
     """
     old_cells = np.asarray(old_cells, dtype=np.int32)
     sub, cell_map, _, node_map = dmesh.create_submesh(old_mesh, 2, old_cells)
@@ -112,7 +116,7 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None):
     f0, f1 = fem.Function(V0), fem.Function(V1)
     src = np.hstack([nodal, np.ones((len(nodal), 1))])
     f0.x.array.reshape(-1, k + 1)[:] = src[np.asarray(node_map)[_geo_of_dofs(V0, sub)]]
-    _interpolate(f1, f0, new_cells)
+    _interpolate(f1, f0, new_cells, padding)
     out_nodal = np.zeros((new_mesh.geometry.x.shape[0], k + 1))
     out_nodal[_geo_of_dofs(V1, new_mesh)] = f1.x.array.reshape(-1, k + 1)
     mine = np.unique(np.asarray(new_mesh.geometry.dofmaps[0])[new_cells])
@@ -126,7 +130,7 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None):
     corner = np.einsum("kq,cqj->ckj", _extrapolation(), vals)  # (nsub, 4, m+1)
     dofs = np.asarray(W0.dofmap.list)
     g0.x.array.reshape(-1, m + 1)[dofs.ravel()] = corner.reshape(-1, m + 1)
-    _interpolate(g1, g0, new_cells)
+    _interpolate(g1, g0, new_cells, padding)
     qdm = np.asarray(Q1.dofmap.list)  # (nc_new, nq) point dofs of each cell
     out_points = g1.x.array.reshape(-1, m + 1)[qdm[new_cells]]
     lost_n = np.abs(out_nodal[mine, -1] - 1.0).max()
@@ -137,10 +141,10 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None):
     return out_nodal[:, :k], out_points[..., :m]
 
 
-def _interpolate(f_new, f_old, new_cells):
+def _interpolate(f_new, f_old, new_cells, padding):
     """The one operation of every pass: dolfinx non-matching interpolation."""
     V_new, V_old = f_new.function_space, f_old.function_space
-    data = fem.create_interpolation_data(V_new, V_old, new_cells, padding=1e-10)
+    data = fem.create_interpolation_data(V_new, V_old, new_cells, padding=padding)
     f_new.interpolate_nonmatching(f_old, new_cells, data, tol=1e-12, maxit=30)
     f_new.x.scatter_forward()
 

@@ -1,0 +1,215 @@
+r"""Re-sampling of a body's boundary polygon at remesh time (issue 11, FE-remesh).
+
+:func:`fem.remesh.remesh` used to keep every boundary node, so a sharp corner of the free
+surface (a chip's curl, a fold on the machined surface) went into every new mesh, and a
+stretched or compressed boundary facet forced a bad element next to it. :func:`resample_loop`
+builds the new boundary of one closed loop instead:
+
+* **kept** verbatim: the ``fixed`` vertices (the caller's: driven and clamped nodes, nodes in
+  contact with the tool) and the *feature* corners, where the boundary turns by at least
+  ``feature_deg`` (default 25°) either way and that are not sharp: the shape, and so the area,
+  is kept there. An old facet between two ``fixed`` vertices stays as it is (so a tagged
+  facet, both of whose nodes are fixed, is carried verbatim); any other facet is re-sampled.
+* **sharp corners cut off**: a convex vertex (material side) of interior angle below
+  ``sharp_deg`` (default 35°; the element at a corner of angle θ has a scaled Jacobian of at
+  most sin θ, 0.57 at 35°) that is not fixed is replaced by the two points at arc distance
+  ``d = h`` (the size field at the vertex, at most half the arc to the next kept or sharp
+  vertex) along the boundary either side: the chord between them becomes a facet. For a
+  corner between two straight facets the area removed is the triangle ``½ d² sin θ``.
+* **runs re-sampled**: between two consecutive kept points the polyline is re-sampled to
+  the size field: ``n = max(1, round(∫ ds / h))`` segments at equal increments of
+  ``∫ ds / h`` (h at sub-points of each facet, at most a quarter of the local size apart),
+  the points placed on the old polyline by arc length. A stretched facet is so refined and
+  compressed facets coarsened; on a straight run the area is unchanged. The loop's facet
+  count is made even (blossom recombines a surface into quads only with an even number of
+  boundary edges; an odd one sent gmsh to the split fallback).
+
+Every new point lies on the old polygon, but a new facet (a chord) cuts the old polyline: it
+lies outside the old polygon where the boundary is concave. The largest distance of an old
+vertex from the chord that replaces it, ``deviation``, bounds how far a new mesh point can lie
+outside the old mesh: :func:`fem.transfer.transfer` is given it as its ``padding`` (points
+within it are evaluated by the old cell nearest to them, extrapolated; farther points still
+raise).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class LoopReport:
+    """What :func:`resample_loop` did to one loop: vertices before/after, corners cut, signed
+    areas [m²] before/after (shoelace, > 0 counter-clockwise), largest chord deviation [m]."""
+
+    n_old: int
+    n_new: int
+    cut: int
+    area_old: float
+    area_new: float
+    deviation: float
+
+
+def _area(p) -> float:
+    q = np.roll(p, -1, axis=0)
+    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+
+
+def turning_angles(p) -> np.ndarray:
+    """Left-turn angle [rad] at each vertex of the closed polygon ``p`` (n, 2), in (−π, π]:
+    with the material on the left of the direction of travel (a counter-clockwise outer loop,
+    clockwise holes) the interior angle is ``π − turn``."""
+    e_in = p - np.roll(p, 1, axis=0)
+    e_out = np.roll(p, -1, axis=0) - p
+    cr = e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]
+    dt = np.sum(e_in * e_out, axis=1)
+    return np.arctan2(cr, dt)
+
+
+def _point_at(s_pts, pts, s):
+    """Points at arc positions ``s`` along the polyline ``pts`` of arc positions ``s_pts``."""
+    return np.column_stack([np.interp(s, s_pts, pts[:, 0]), np.interp(s, s_pts, pts[:, 1])])
+
+
+def _weights(pts, size):
+    """(arc positions of the vertices of the open polyline ``pts``, sub-point arc positions,
+    ∫ ds/h at them): h at sub-points of each facet at most a quarter of the size apart."""
+    seg = np.diff(pts, axis=0)
+    ln = np.hypot(seg[:, 0], seg[:, 1])
+    s_pts = np.concatenate([[0.0], np.cumsum(ln)])
+    s_sub, w_sub = [0.0], [0.0]
+    for k in range(len(ln)):
+        mid = pts[k] + 0.5 * seg[k]
+        m = max(1, int(np.ceil(4.0 * ln[k] / size(mid[0], mid[1]))))
+        for j in range(1, m + 1):
+            q = pts[k] + (j - 0.5) / m * seg[k]
+            w_sub.append(w_sub[-1] + ln[k] / m / size(q[0], q[1]))
+            s_sub.append(s_pts[k] + j / m * ln[k])
+    return s_pts, np.array(s_sub), np.array(w_sub)
+
+
+def _place(pts, s_pts, s_sub, w_sub, n):
+    """(interior points of ``pts`` re-sampled to ``n`` segments at equal increments of
+    ∫ ds/h, the largest distance of an old interior vertex from the new chord over it)."""
+    s_new = np.interp(np.linspace(0.0, w_sub[-1], n + 1)[1:-1], w_sub, s_sub)
+    new = _point_at(s_pts, pts, s_new)
+    chord_s = np.concatenate([[0.0], s_new, [s_pts[-1]]])
+    chord_p = np.vstack([pts[:1], new, pts[-1:]])
+    dev = 0.0
+    for k in range(1, len(pts) - 1):
+        j = min(int(np.searchsorted(chord_s, s_pts[k], side="right")) - 1, n - 1)
+        a, b = chord_p[j], chord_p[j + 1]
+        t = b - a
+        L = np.hypot(t[0], t[1])
+        r = pts[k] - a
+        d = abs(t[0] * r[1] - t[1] * r[0]) / L if L > 0 else np.hypot(r[0], r[1])
+        dev = max(dev, d)
+    return new, dev
+
+
+def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float = 25.0,
+                  even: bool = True):
+    """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
+    ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
+    is the index in ``p`` of a new point that is an old vertex, −1 for a new point. ``even``:
+    an even number of facets (an all-quad mesh of the loop needs one; where the counts add
+    up odd, the run whose spacing exceeds the size most gets one segment more)."""
+    p = np.asarray(p, dtype=float)[:, :2]
+    n = len(p)
+    fixed = np.asarray(fixed, dtype=bool)
+    turn = turning_angles(p)
+    interior = np.pi - turn
+    sharp = (~fixed) & (interior < np.radians(sharp_deg))
+    keep = fixed | ((np.abs(turn) >= np.radians(feature_deg)) & ~sharp)
+    if not (keep | sharp).any():  # a smooth loop: keep its first vertex as the start
+        keep[0] = True
+    # arc length around the loop, starting at a kept or sharp vertex
+    start = int(np.flatnonzero(keep | sharp)[0])
+    order = np.roll(np.arange(n), -start)
+    pts = np.vstack([p[order], p[order[:1]]])
+    ln = np.hypot(*np.diff(pts, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(ln)])
+    total = s[-1]
+    # breakpoints: (arc position, point, source index or -1, is the start of a chamfer)
+    marks = [k for k in range(n) if keep[order[k]] or sharp[order[k]]]
+    breaks = []
+    for i, k in enumerate(marks):
+        v = order[k]
+        if keep[v]:
+            breaks.append((s[k], p[v], int(v), False))
+            continue
+        s_prev = s[marks[i - 1]] if i > 0 else s[marks[-1]] - total
+        s_next = s[marks[i + 1]] if i + 1 < len(marks) else total + s[marks[0]]
+        d = min(size(p[v, 0], p[v, 1]), 0.5 * (s[k] - s_prev), 0.5 * (s_next - s[k]))
+        sa, sb = s[k] - d, s[k] + d
+        pa = _point_at(s, pts, np.array([sa % total]))[0]
+        pb = _point_at(s, pts, np.array([sb % total]))[0]
+        breaks.append((sa, pa, -1, True))
+        breaks.append((sb, pb, -1, False))
+    # normalise positions into [0, total) and order (a chamfer may straddle the start)
+    breaks = sorted(((b[0] % total,) + b[1:] for b in breaks), key=lambda b: b[0])
+    runs = []  # (start point, its source, polyline to re-sample or None, its weights, n)
+    for i, (sa, pa, src_a, chamfer) in enumerate(breaks):
+        sb, pb, src_b, _ = breaks[(i + 1) % len(breaks)]
+        if chamfer:  # the cut-off corner: one chord, no points on it
+            runs.append((pa, src_a, None, None, 1))
+            continue
+        if sb <= sa:
+            sb += total
+        sv, eps = s[:n], 1e-12 * total
+        s_in = np.concatenate([sv[(sv > sa + eps) & (sv < sb - eps)],
+                               sv[(sv + total > sa + eps) & (sv + total < sb - eps)] + total])
+        if not len(s_in) and src_a >= 0 and src_b >= 0 and fixed[src_a] and fixed[src_b]:
+            runs.append((pa, src_a, None, None, 1))  # one old facet between two fixed
+            continue                                 # vertices (a tagged one): kept
+        run = np.vstack([pa, _point_at(s, pts, s_in % total), pb])
+        w = _weights(run, size)
+        runs.append((pa, src_a, run, w, max(1, int(round(w[2][-1])))))
+    if even and sum(r[4] for r in runs) % 2:  # all quads need an even count: one more
+        free = [k for k, r in enumerate(runs) if r[2] is not None]  # segment where h is
+        if free:                                                     # exceeded most
+            k = max(free, key=lambda k: runs[k][3][2][-1] / runs[k][4])
+            runs[k] = runs[k][:4] + (runs[k][4] + 1,)
+    out_p, out_src = [], []
+    dev = 0.0
+    for pa, src_a, run, w, k in runs:
+        out_p.append(pa)
+        out_src.append(src_a)
+        if run is not None:
+            new, d = _place(run, *w, k)
+            dev = max(dev, d)
+            out_p += list(new)
+            out_src += [-1] * len(new)
+    q = np.array(out_p)
+    src = np.array(out_src, dtype=np.int64)
+    cut = int(sharp.sum())
+    return q, src, LoopReport(n, len(q), cut, _area(p), _area(q), dev)
+
+
+def crossings(q, other=None) -> np.ndarray:
+    """Points (k, 2) where the closed loop ``q`` (n, 2) crosses itself (two facets that are
+    not neighbours meet) or, with ``other`` (m, 2, 2) segments, crosses one of them."""
+    a = q
+    b = np.roll(q, -1, axis=0)
+    if other is None:
+        c, d = a, b
+    else:
+        c, d = other[:, 0], other[:, 1]
+
+    def orient(p, r, s):  # sign of (r − p) × (s − p), broadcast (n, 1) against (1, m)
+        return ((r[..., 0] - p[..., 0]) * (s[..., 1] - p[..., 1])
+                - (r[..., 1] - p[..., 1]) * (s[..., 0] - p[..., 0]))
+
+    A, B, Cc, D = a[:, None], b[:, None], c[None], d[None]
+    o1, o2 = orient(A, B, Cc), orient(A, B, D)
+    o3, o4 = orient(Cc, D, A), orient(Cc, D, B)
+    hit = (o1 * o2 < 0) & (o3 * o4 < 0)
+    if other is None:
+        n = len(q)
+        i, j = np.indices(hit.shape)
+        hit &= (np.abs(i - j) > 1) & (np.abs(i - j) != n - 1)
+    i, j = np.nonzero(hit)
+    t = (o1[i, j] / (o1[i, j] - o2[i, j]))[:, None]
+    return c[j] + t * (d[j] - c[j]) if len(i) else np.empty((0, 2))
