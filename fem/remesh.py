@@ -15,20 +15,21 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 * :func:`size_field` — the scene's graded size: :meth:`cutting.scene.Resolution.spacing_at`
   (the same bands as :mod:`fem.mesh` and the SPH spacing; the function is reused, not copied)
   and the fine spacing within ``t0`` of the tool's sharp corner (the field follows the edge).
-* :func:`remesh` — each body meshed again by gmsh: **every current boundary node is kept** as
-  a mesh node (one gmsh line per boundary facet, transfinite with its two end nodes), so the
-  new boundary *is* the old polygon (area to round-off, the clamp corners kept) and the
-  interior is frontal-Delaunay for quads (else frontal-Delaunay, else Delaunay:
-  :data:`ATTEMPTS`) + blossom recombination at the size field. The
+* :func:`remesh` — each body meshed again by gmsh from its boundary polygon, one gmsh line
+  per facet, transfinite with its two end nodes (no node added on it). By default **every
+  current boundary node is kept** (the new boundary *is* the old polygon: area to round-off,
+  the clamp corners kept); with ``resample`` a body's loops are first re-sampled
+  (:func:`fem.resample.resample_loop`: runs between kept vertices to the size field, sharp
+  corners cut off, an even facet count; the tagged nodes and the caller's fixed nodes kept;
+  a re-sampled loop that would cross itself or another body is re-sampled with the vertices
+  near the crossing kept, else kept whole). The interior is frontal-Delaunay for quads (else
+  frontal-Delaunay, else Delaunay: :data:`ATTEMPTS`, the next also tried when one's quality
+  is below ``min_quality``) + blossom recombination at the size field. The
   element stays the B-bar Q1 of :mod:`fem.model` (locking-free, ``tests/fem/test_remesh.py``
   reruns the locking test on a remeshed block). If blossom leaves triangles (it can on a badly
   graded boundary), the surface is meshed again at twice the size and every element split
   (gmsh ``Mesh.SubdivisionAlgorithm`` 1, all quads; the boundary facets are then halved at
   their midpoints, which lie on the old polygon, so it is still reproduced exactly).
-
-Not done: the boundary is never re-sampled (its nodes are material points kept from the
-first mesh, plus the midpoints of the split fallback, which then stay): no coarsening of a
-stretched free surface or refinement of a compressed one yet.
 
 Boundary tags are carried **per facet**: ``tags`` maps a facet tag (e.g. :data:`fem.mesh.BOTTOM`)
 to a node set (the driven nodes, the clamp); an old boundary facet whose two nodes both lie in

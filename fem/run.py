@@ -220,11 +220,10 @@ class FEEngine:
     def _remesh_if_due(self) -> bool:
         """Remesh (:func:`fem.remesh_scene.remesh_engine`) when :func:`fem.remesh.needs_remesh`
         says so, and record the transfer (:meth:`remesh_summary`). False (the run ends
-        ``distorted``) when the new mesh's quality is still below the threshold: the kept
-        boundary polygon has a corner no interior mesh can fix (boundary re-sampling is not
-        done). Remeshing again at every step then compounds the transfers' extrapolation
-        (rake0 at 6 across t0: 11 remeshes in 11 steps at quality 0.04, the elastic energy
-        1.07 → 22 J/m)."""
+        ``distorted``) when the new mesh's quality is still below the threshold (no gmsh
+        try of the re-sampled polygon did better). Remeshing again at every step would then
+        compound the transfers' extrapolation (rake0 at 6 across t0 with every boundary node
+        kept: 11 remeshes in 11 steps at quality 0.04, the elastic energy 1.07 → 22 J/m)."""
         from . import remesh as R
         from .remesh_scene import remesh_engine
 
@@ -247,19 +246,30 @@ class FEEngine:
                                           m.time)
         m.distortion.reason = (f"remeshing could not restore the element quality: the new "
                                f"mesh's smallest scaled Jacobian {q_new:.3g} is below the "
-                               f"threshold {threshold:g} (a sharp corner of the boundary "
-                               f"polygon, which the remesh keeps)")
+                               f"threshold {threshold:g} (no gmsh try of the re-sampled "
+                               f"boundary polygon did better: fem.remesh.ATTEMPTS)")
         return False
 
     def remesh_summary(self) -> dict:
         """The remeshes of the run: count, wall time (all, and gmsh's part), the energy the
         transfers lost (:attr:`fem.records.Energies.remesh`, in 'other') also as a share of the
         external work, the transfers' mass change before the per-body correction
-        (:attr:`fem.restart.Report.mass_change`: largest |·| and sum) and each remesh."""
+        (:attr:`fem.restart.Report.mass_change`: largest |·| and sum; the largest |·| as a
+        share of the chip's mass ρ t0 V t at the remesh, ``mass_change_chip_max``), the
+        re-sampled boundary's total area change [m²] and corners cut, the lowest quality
+        after a remesh, and each remesh (its ``boundary``: :func:`fem.remesh_scene.remesh_engine`).
+        :meth:`summary_fields` adds ``wall_share``, the remeshes' share of the run's wall time."""
         ev = self.remeshes
         w = self.model.energies()["external_work"]
         lost = self.model.energy.remesh
+        bd = [e.get("boundary") or {} for e in ev]
         return {"remeshes": len(ev), "wall_s": float(sum(e["wall_s"] for e in ev)),
+                "boundary_area_change": float(sum(b.get("area_change", 0.0) for b in bd)),
+                "corners_cut": int(sum(b.get("corners_cut", 0) for b in bd)),
+                "mass_change_chip_max": float(max(
+                    (abs(b.get("transfer_mass_change_chip", 0.0)) for b in bd), default=0.0)),
+                "quality_after_min": float(min((e["quality_after"] for e in ev),
+                                               default=float("nan"))),
                 "gmsh_s": float(sum(e["remesh_s"] for e in ev)),
                 "transfer_energy": float(lost),
                 "transfer_energy_share": float(lost / w) if w else 0.0,
@@ -334,6 +344,8 @@ class FEEngine:
         }
         if self.remeshing is not None:
             out["remeshing"] = self.remesh_summary()
+            out["remeshing"]["wall_share"] = (out["remeshing"]["wall_s"] / wall_time_s
+                                              if wall_time_s else 0.0)
         if m.distortion is not None:
             out["distortion"] = m.distortion.as_dict()
         out.update(self.chip_measures())

@@ -206,14 +206,15 @@ def test_plastic_block_transfer_changes_are_reported_and_bounded(plastic_transfe
       energy 4e-4–2.4e-3 / 2e-4–5e-4 / 0.6e-4–2e-4, force 1e-4–2.7e-4 / 1.3e-4–2.2e-4 /
       0.3e-5–3.5e-5 — a tenth of η or less, but not monotone between two single meshes:
       the error depends on where the new points fall in the old cells;
-    - mass (from the transferred current density, before the per-body correction of
-      :mod:`fem.restart`): below 1e-5 relative
-      (the issue allows 1e-3 of the chip).
+    - mass (the exact overlaps of new and old cells, :mod:`fem.remap`, before the per-body
+      correction of :mod:`fem.restart`; the boundary is kept, so the new cells cover the old
+      exactly): round-off, below 1e-12 relative (the interpolated density it replaced missed
+      by up to 1e-5 here).
     """
     r = plastic_transfers
     for n in (8, 16):
         assert r[n]["peak"] <= r[n]["bound"]
         assert abs(r[n]["energy"]) <= 0.2 * r[n]["eta"]
         assert abs(r[n]["force"]) <= 0.2 * r[n]["eta"]
-        assert abs(r[n]["mass"]) < 1e-5
+        assert abs(r[n]["mass"]) < 1e-12
     assert r[16]["eta"] < 0.6 * r[8]["eta"]
