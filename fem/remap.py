@@ -14,8 +14,9 @@ the intersections of the two convex quads computed exactly (Sutherland–Hodgman
 new cells cover the old ones, the total is the old mass to round-off; the only mass change
 left is the material the new boundary leaves out (a cut-off corner, the chord of a convex
 stretch of a re-sampled boundary: :mod:`fem.resample`) — a new cell's part outside the old
-mesh takes no mass. Old cells must be convex (every cell of a model that still runs: a
-scaled Jacobian > 0 at all four corners).
+mesh takes no mass (:func:`fem.restart.restart` gives such a cell the density of its covered
+part, so that only the net change of area changes the mass). Old cells must be convex
+(every cell of a model that still runs: a scaled Jacobian > 0 at all four corners).
 
 Candidate pairs come from a uniform grid of bins (side: the largest old cell's bounding box)
 over the old cells' bounding boxes.
@@ -90,7 +91,7 @@ def overlap_area(subject, clip) -> float:
 
 
 @njit(cache=True)
-def _masses(xo, co, rho, xn, cn, out):
+def _masses(xo, co, rho, xn, cn, out, cov):
     nco, ncn = co.shape[0], cn.shape[0]
     lo = np.empty((nco, 2))
     hi = np.empty((nco, 2))
@@ -121,6 +122,7 @@ def _masses(xo, co, rho, xn, cn, out):
     for j in range(ncn):
         _ccw(xn, cn[j], pb)
         m = 0.0
+        a = 0.0
         bx0 = max(int((pb[:, 0].min() - x0) / side), 0)
         bx1 = min(int((pb[:, 0].max() - x0) / side), nx - 1)
         by0 = max(int((pb[:, 1].min() - y0) / side), 0)
@@ -137,8 +139,11 @@ def _masses(xo, co, rho, xn, cn, out):
                             or lo[i, 1] > pb[:, 1].max() or hi[i, 1] < pb[:, 1].min()):
                         continue
                     _ccw(xo, co[i], pa)
-                    m += rho[i] * overlap_area(pb, pa)
+                    ov = overlap_area(pb, pa)
+                    m += rho[i] * ov
+                    a += ov
         out[j] = m
+        cov[j] = a
 
 
 def quad_areas(x, cells) -> np.ndarray:
@@ -148,17 +153,19 @@ def quad_areas(x, cells) -> np.ndarray:
     return 0.5 * np.abs(np.sum(p[..., 0] * q[..., 1] - q[..., 0] * p[..., 1], axis=1))
 
 
-def overlap_masses(x_old, cells_old, rho_old, x_new, cells_new) -> np.ndarray:
+def overlap_masses(x_old, cells_old, rho_old, x_new, cells_new, *, covered=False):
     """(nc_new,) [kg/m]: ``Σ_i ρ_i |A_i ∩ B_j|`` for each new cell ``B_j`` (module doc);
     ``x_*`` node coordinates (n, ≥2), ``cells_*`` (nc, 4) in dolfinx order, ``rho_old``
-    (nc_old,) [kg/m³] the old cells' densities (as mass per current area)."""
+    (nc_old,) [kg/m³] the old cells' densities (as mass per current area). ``covered``:
+    also ``Σ_i |A_i ∩ B_j|`` [m²], the part of each new cell inside the old mesh."""
     out = np.empty(len(cells_new))
+    cov = np.zeros(len(cells_new))
     if len(cells_new) and len(cells_old):
         _masses(np.ascontiguousarray(x_old[:, :2], dtype=float),
                 np.ascontiguousarray(cells_old, dtype=np.int64),
                 np.ascontiguousarray(rho_old, dtype=float),
                 np.ascontiguousarray(x_new[:, :2], dtype=float),
-                np.ascontiguousarray(cells_new, dtype=np.int64), out)
+                np.ascontiguousarray(cells_new, dtype=np.int64), out, cov)
     else:
         out[:] = 0.0
-    return out
+    return (out, cov) if covered else out

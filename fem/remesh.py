@@ -183,7 +183,8 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
     ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
     ``resample`` ``{body tag: fixed (nn,) bool}``: the boundary of those bodies re-sampled
-    (:func:`fem.resample.resample_loop`, the ``fixed`` nodes and every tagged node kept); the
+    (:func:`fem.resample.resample_loop`, every tagged node kept, the ``fixed`` ones as its
+    ``soft`` vertices: kept where they do not crowd); the
     others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
     :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
     and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
@@ -256,8 +257,8 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
         for loop in boundary_loops(x, cells[sel], sign0[sel]):
             p = x[loop, :2]
             if body in resample:
-                fixed = tagged[loop] | np.asarray(resample[body], dtype=bool)[loop]
-                p, src, rep = _resample_safe(p, fixed, size, others(body))
+                soft = np.asarray(resample[body], dtype=bool)[loop] & ~tagged[loop]
+                p, src, rep = _resample_safe(p, tagged[loop] | soft, soft, size, others(body))
             else:
                 src = np.arange(len(loop))
                 a = polygon_area(p)
@@ -280,7 +281,7 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
     return out
 
 
-def _resample_safe(p, fixed, size, other, tries: int = 4):
+def _resample_safe(p, fixed, soft, size, other, tries: int = 4):
     """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
     where the new loop crosses itself or another body's boundary (``other`` segments) fixed
     and the loop re-sampled again; after ``tries`` the old loop is kept as it is. Crossings
@@ -289,6 +290,7 @@ def _resample_safe(p, fixed, size, other, tries: int = 4):
     from .resample import LoopReport, crossings, resample_loop
 
     fixed = fixed.copy()
+    hard = np.zeros(len(p), dtype=bool)  # kept near a crossing: not thinned
     before = np.vstack([crossings(p), crossings(p, other)])  # the old loop's (contact)
 
     def new_hits(q):
@@ -299,12 +301,14 @@ def _resample_safe(p, fixed, size, other, tries: int = 4):
         return hits
 
     for _ in range(tries):
-        q, src, rep = resample_loop(p, fixed, size)
+        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard)
         hits = new_hits(q)
         if not len(hits):
             return q, src, rep
         for c in hits:
-            fixed |= np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
+            near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
+            fixed |= near
+            hard |= near
     a = polygon_area(p)
     return p, np.arange(len(p)), LoopReport(len(p), len(p), 0, a, a, 0.0)
 

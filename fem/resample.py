@@ -6,10 +6,13 @@ stretched or compressed boundary facet forced a bad element next to it. :func:`r
 builds the new boundary of one closed loop instead:
 
 * **kept** verbatim: the ``fixed`` vertices (the caller's: driven and clamped nodes, nodes in
-  contact with the tool) and the *feature* corners, where the boundary turns by at least
-  ``feature_deg`` (default 25°) either way and that are not sharp: the shape, and so the area,
-  is kept there. An old facet between two ``fixed`` vertices stays as it is (so a tagged
-  facet, both of whose nodes are fixed, is carried verbatim); any other facet is re-sampled.
+  contact with the tool; those given as ``soft``, the contact nodes, only where they are at
+  least ``thin`` = 0.6 × the size apart along the loop: compressed contact facets, 8 µm
+  where the size is 42 µm, ended the baseline at 6 across t0 with a cell of quality 0.15)
+  and the *feature* corners, where the boundary turns by at least ``feature_deg`` (default
+  25°) either way and that are not sharp: the shape, and so the area, is kept there. An old
+  facet between two ``fixed`` vertices stays as it is (so a tagged facet, both of whose
+  nodes are fixed, is carried verbatim); any other facet is re-sampled.
 * **sharp corners cut off**: a convex vertex (material side) of interior angle below
   ``sharp_deg`` (default 35°; the element at a corner of angle θ has a scaled Jacobian of at
   most sin θ, 0.57 at 35°) that is not fixed is replaced by the two points at arc distance
@@ -24,12 +27,17 @@ builds the new boundary of one closed loop instead:
   count is made even (blossom recombines a surface into quads only with an even number of
   boundary edges; an odd one sent gmsh to the split fallback).
 
-Every new point lies on the old polygon, but a new facet (a chord) cuts the old polyline: it
-lies outside the old polygon where the boundary is concave. The largest distance of an old
-vertex from the chord that replaces it, ``deviation``, bounds how far a new mesh point can lie
-outside the old mesh: :func:`fem.transfer.transfer` is given it as its ``padding`` (points
-within it are evaluated by the old cell nearest to them, extrapolated; farther points still
-raise).
+Placed on the old polyline, the new facets (chords) would cut off the material of each
+convex stretch and add a sliver outside each concave one: the area, and with it the mass
+(:mod:`fem.remap`: a new cell's density is the old mass it overlaps over the area it
+overlaps), would change by the sum of these lenses. So the new interior points of each run
+are then moved along their normals by one offset δ that makes the signed area between the
+old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta): the area of a
+loop changes only by the cut-off corners. The largest distance of an old vertex from the
+chord that replaces it plus |δ|, ``deviation``, bounds how far a new mesh point can lie
+outside the old mesh: :func:`fem.transfer.transfer` is given 1.5 × it as its ``padding``
+(points within it are evaluated by the old cell nearest to them, extrapolated; farther
+points still raise).
 """
 
 from __future__ import annotations
@@ -109,20 +117,62 @@ def _place(pts, s_pts, s_sub, w_sub, n):
     return new, dev
 
 
+def _restore_area(run, new):
+    """(``new`` moved along its vertex normals by one offset δ so that the polygon between the
+    old polyline ``run`` (k+1, 2) and the new one (its ends, ``new`` between) has zero signed
+    area, |δ| [m]): three Newton steps on the area, which is quadratic in δ."""
+    ends = run[[0, -1]]
+
+    def lens(q):  # signed area between the old polyline and the new one
+        return _area(np.vstack([run, q[::-1], ends[:1]])[:-1]) if len(q) else 0.0
+
+    full = np.vstack([ends[:1], new, ends[1:]])
+    t = full[2:] - full[:-2]  # central tangents at the interior points
+    nrm = np.column_stack([t[:, 1], -t[:, 0]]) / np.hypot(t[:, 0], t[:, 1])[:, None]  # right
+    delta = 0.0
+    for _ in range(3):
+        q = new + delta * nrm
+        a0 = lens(q)
+        eps = 1e-3 * max(abs(delta), 1e-6 * float(np.hypot(*np.diff(run, axis=0).T).sum()))
+        da = (lens(q + eps * nrm) - a0) / eps
+        if da == 0.0:
+            break
+        delta -= a0 / da
+    return new + delta * nrm, abs(delta)
+
+
 def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float = 25.0,
-                  even: bool = True):
+                  even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6):
     """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
     ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
     is the index in ``p`` of a new point that is an old vertex, −1 for a new point. ``even``:
     an even number of facets (an all-quad mesh of the loop needs one; where the counts add
-    up odd, the run whose spacing exceeds the size most gets one segment more)."""
+    up odd, the run whose spacing exceeds the size most gets one segment more).
+    ``keep_area``: the new interior points of each run moved along their normals by one
+    offset that restores the run's area (module doc). ``soft`` (n,) bool: fixed vertices that
+    may go where they crowd — one closer than ``thin`` × h along the loop to the last kept
+    vertex is not kept (unless a feature corner)."""
     p = np.asarray(p, dtype=float)[:, :2]
     n = len(p)
-    fixed = np.asarray(fixed, dtype=bool)
+    fixed = np.asarray(fixed, dtype=bool).copy()
     turn = turning_angles(p)
+    feature = np.abs(turn) >= np.radians(feature_deg)
+    if soft is not None:  # thin the soft fixed vertices where they crowd (module doc)
+        soft = np.asarray(soft, dtype=bool) & fixed & ~feature
+        ln = np.hypot(*(np.roll(p, -1, axis=0) - p).T)  # facet k → k + 1
+        anchor = np.flatnonzero((fixed & ~soft) | feature)
+        a0 = int(anchor[0]) if len(anchor) else 0
+        pos = last = 0.0
+        for i, k in enumerate(np.roll(np.arange(n), -a0)):
+            if i:
+                pos += ln[k - 1]
+            if soft[k] and pos - last < thin * size(p[k, 0], p[k, 1]):
+                fixed[k] = False
+            elif fixed[k] or feature[k]:
+                last = pos
     interior = np.pi - turn
     sharp = (~fixed) & (interior < np.radians(sharp_deg))
-    keep = fixed | ((np.abs(turn) >= np.radians(feature_deg)) & ~sharp)
+    keep = fixed | (feature & ~sharp)
     if not (keep | sharp).any():  # a smooth loop: keep its first vertex as the start
         keep[0] = True
     # arc length around the loop, starting at a kept or sharp vertex
@@ -179,6 +229,9 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float
         out_src.append(src_a)
         if run is not None:
             new, d = _place(run, *w, k)
+            if keep_area and len(new):
+                new, off = _restore_area(run, new)
+                d += off
             dev = max(dev, d)
             out_p += list(new)
             out_src += [-1] * len(new)

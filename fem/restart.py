@@ -22,12 +22,13 @@ before that return), is booked as :attr:`fem.records.Energies.remesh` (part of '
 The cell masses are not taken from the interpolated density (point samples of a density
 that jumps between old cells: up to 1.9 % of the chip's mass missed late in the baseline) but
 from the exact overlaps of new and old cells (:func:`fem.remap.overlap_masses`: each new cell
-the old mass it covers, spread as a constant density): the old mass to round-off where the
-new boundary is the old one, less the material a re-sampled boundary leaves out
-(:mod:`fem.resample`). The new cell masses of each body are then scaled by one factor to that
-body's old mass, so no mass is lost or gained; the report (:class:`Report`) gives the mass
-before that correction (``mass_interpolated``, :attr:`Report.mass_change`) and the energy
-change.
+the density of the old mass it covers over the area it covers, as a constant): the old mass
+to round-off where the new boundary is the old one; with a re-sampled boundary
+(:mod:`fem.resample`) the mass changes by the density × the net change of area, which the
+re-sampling keeps to the cut-off corners. The new cell masses of each body are then scaled
+by one factor to that body's old mass, so no mass is lost or gained; the report
+(:class:`Report`) gives the mass before that correction (``mass_interpolated``,
+:attr:`Report.mass_change`) and the energy change.
 """
 
 from __future__ import annotations
@@ -153,12 +154,15 @@ def restart(model, bundle, materials, *, pairs=None, extra_nodal=None, setup=Non
     # conserve mass, nor would the interpolated density), spread as a constant density
     rho_old = model.cell_mass.sum(axis=1) / np.where(model.area > 0.0, model.area, 1.0)
     rho = np.zeros(len(body))
-    area_new = RM.quad_areas(new.x, new.cells)
     for old_cells, new_cells in pairs:
         nc_ = np.asarray(new_cells)
-        m_c = RM.overlap_masses(model.x, model.cells[np.asarray(old_cells)],
-                                rho_old[np.asarray(old_cells)], new.x, new.cells[nc_])
-        rho[nc_] = m_c / area_new[nc_]
+        m_c, cov = RM.overlap_masses(model.x, model.cells[np.asarray(old_cells)],
+                                     rho_old[np.asarray(old_cells)], new.x, new.cells[nc_],
+                                     covered=True)
+        # a cell partly outside the old mesh (a re-sampled boundary): its covered part's
+        # density over all of it, so the mass follows the net area (fem.resample keeps it)
+        rho[nc_] = np.where(cov > 0.0, m_c / np.where(cov > 0.0, cov, 1.0),
+                            m_c.sum() / max(cov.sum(), 1e-300))
     K.cell_mass_matrix(new.x, new.cells, rho, new.cell_mass)
     m_interp = float(new.cell_mass.sum())
     for old_cells, new_cells in pairs:  # one factor per body: its old mass (module doc)

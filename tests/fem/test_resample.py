@@ -160,3 +160,24 @@ def test_transfer_padding_takes_points_just_outside_and_still_refuses_far_ones()
     assert p1 == pytest.approx(7.0, rel=1e-12)
     with pytest.raises(RuntimeError, match="outside the old cells"):
         transfer(old, np.arange(nco), new, nodal, pts)
+
+
+def test_crowded_soft_vertices_are_thinned():
+    """Exact problem: the unit square with 101 vertices on its bottom side (spacing 0.01, a
+    compressed contact face), all of them given as ``soft`` fixed vertices, re-sampled to
+    h = 0.1 with ``thin`` = 0.55: walking the loop from the corner (0, 0), a soft vertex is
+    kept only 0.055 or more after the last kept one, so the bottom keeps x = 0.06,
+    0.12, ..., 0.96 (16 vertices; each kept one is an old vertex: src ≥ 0) and the last
+    run, 0.96 → 1, is one facet; the area stays 1."""
+    from fem.resample import resample_loop
+
+    bottom = [[x, 0.0] for x in np.linspace(0.0, 1.0, 101)]
+    right = [[1.0, y] for y in np.linspace(0.1, 0.9, 9)]
+    left = [[0.0, y] for y in np.linspace(0.9, 0.1, 9)]
+    p = np.array([*bottom, *right, [1, 1], [0, 1], *left], float)
+    soft = np.zeros(len(p), bool)
+    soft[1:100] = True
+    q, src, rep = resample_loop(p, soft, lambda x, y: 0.1, soft=soft, thin=0.55)
+    kept_bottom = sorted(p[s, 0] for s in src if 0 < s < 100)
+    assert kept_bottom == pytest.approx(0.06 * np.arange(1, 17), abs=1e-12)
+    assert rep.area_new == pytest.approx(1.0, abs=1e-14)
