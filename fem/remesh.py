@@ -234,7 +234,7 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
 def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
     """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
     boundary loops, re-sampled for the bodies in ``resample``."""
-    from .resample import LoopReport
+    from .resample import LoopReport, crossings
 
     sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
     for t, nodes in tags.items():
@@ -271,6 +271,9 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
                 same = a >= 0 and b >= 0 and (b - a) % n_old == 1  # an old facet, kept
                 ftags.append([t for t in tags if same and sets[t][loop[a]]
                               and sets[t][loop[b]]])
+            if len(crossings(p)):
+                raise RuntimeError(f"remesh: the boundary of body {body} crosses itself at "
+                                   f"{crossings(p)[0].tolist()} m")
             out[body].append((p, ftags))
     if stats is not None:
         stats["loops"] = reports
@@ -284,21 +287,21 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
 def _resample_safe(p, fixed, soft, size, other, tries: int = 4):
     """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
     where the new loop crosses itself or another body's boundary (``other`` segments) fixed
-    and the loop re-sampled again; after ``tries`` the old loop is kept as it is. Crossings
-    within 3 sizes of one of the old loop's own (a contact penetrating by the penalty law)
-    do not count."""
-    from .resample import LoopReport, crossings, resample_loop
+    and the loop re-sampled again; after ``tries`` every vertex is kept (the loop only
+    untangled, :func:`fem.resample.untangle`). Crossings of ``other`` within 3 sizes of one
+    of the old loop's own (a contact penetrating by the penalty law) do not count."""
+    from .resample import crossings, resample_loop
 
     fixed = fixed.copy()
     hard = np.zeros(len(p), dtype=bool)  # kept near a crossing: not thinned
-    before = np.vstack([crossings(p), crossings(p, other)])  # the old loop's (contact)
+    before = crossings(p, other)  # the old loop's crossings of the other body (contact)
 
     def new_hits(q):
-        hits = np.vstack([crossings(q), crossings(q, other)])
+        hits = crossings(q, other)
         if len(before) and len(hits):
             d = np.hypot(*(hits[:, None] - before[None]).transpose(2, 0, 1)).min(axis=1)
             hits = hits[d > 3.0 * np.array([size(a, b) for a, b in hits])]
-        return hits
+        return np.vstack([crossings(q), hits])
 
     for _ in range(tries):
         q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard)
@@ -309,8 +312,7 @@ def _resample_safe(p, fixed, soft, size, other, tries: int = 4):
             near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
             fixed |= near
             hard |= near
-    a = polygon_area(p)
-    return p, np.arange(len(p)), LoopReport(len(p), len(p), 0, a, a, 0.0)
+    return resample_loop(p, np.ones(len(p), dtype=bool), size)
 
 
 def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:

@@ -11,6 +11,16 @@ workpiece point takes a value from the tool), the boundary conditions and contac
 :func:`fem.run.equip`, the separation locus transferred with the state (:mod:`fem.restart`),
 and the displacement (for the frames) carried as a nodal field.
 
+The workpiece's boundary is re-sampled to the size field (the effect's ``boundary`` =
+``resample``, the default; :mod:`fem.resample`): the driven nodes and the workpiece nodes
+in contact with the tool (within :data:`CONTACT_GAP` × the fine spacing of the tool's
+boundary; thinned where they crowd) are kept, every other boundary point is new, on (or
+within the area-keeping offset of) the old boundary, and its contact is made again by the
+penalty law from its position. The tool's boundary is kept node for node. The report's
+``boundary`` gives the area change of the re-sampling, the mass change before the per-body
+correction as a share of the chip's mass (ρ t0 V t, the material cut so far), the largest
+deviation and the corners cut.
+
 Only workpiece + tool scenes with every cell alive are handled (remeshing replaces element
 deletion: the issue's "no chip deletion").
 """

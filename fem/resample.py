@@ -152,9 +152,12 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float
     offset that restores the run's area (module doc). ``soft`` (n,) bool: fixed vertices that
     may go where they crowd — one closer than ``thin`` × h along the loop to the last kept
     vertex is not kept (unless a feature corner)."""
-    p = np.asarray(p, dtype=float)[:, :2]
+    p0 = np.asarray(p, dtype=float)[:, :2]
+    p, orig = untangle(p0, fixed)
     n = len(p)
-    fixed = np.asarray(fixed, dtype=bool).copy()
+    fixed = np.where(orig >= 0, np.asarray(fixed, dtype=bool)[np.maximum(orig, 0)], False)
+    if soft is not None:
+        soft = np.where(orig >= 0, np.asarray(soft, dtype=bool)[np.maximum(orig, 0)], False)
     turn = turning_angles(p)
     feature = np.abs(turn) >= np.radians(feature_deg)
     if soft is not None:  # thin the soft fixed vertices where they crowd (module doc)
@@ -237,13 +240,14 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float
             out_src += [-1] * len(new)
     q = np.array(out_p)
     src = np.array(out_src, dtype=np.int64)
+    src = np.where(src >= 0, orig[np.maximum(src, 0)], -1)  # indices into the given loop
     cut = int(sharp.sum())
-    return q, src, LoopReport(n, len(q), cut, _area(p), _area(q), dev)
+    return q, src, LoopReport(len(p0), len(q), cut, _area(p0), _area(q), dev)
 
 
-def crossings(q, other=None) -> np.ndarray:
-    """Points (k, 2) where the closed loop ``q`` (n, 2) crosses itself (two facets that are
-    not neighbours meet) or, with ``other`` (m, 2, 2) segments, crosses one of them."""
+def _pairs(q, other=None):
+    """(i, j, points): facet i of the closed loop ``q`` crosses facet j of ``q`` (not its
+    neighbour; i < j) or segment j of ``other`` (m, 2, 2), at ``points`` (k, 2)."""
     a = q
     b = np.roll(q, -1, axis=0)
     if other is None:
@@ -251,7 +255,7 @@ def crossings(q, other=None) -> np.ndarray:
     else:
         c, d = other[:, 0], other[:, 1]
 
-    def orient(p, r, s):  # sign of (r − p) × (s − p), broadcast (n, 1) against (1, m)
+    def orient(p, r, s):  # (r − p) × (s − p), broadcast (n, 1) against (1, m)
         return ((r[..., 0] - p[..., 0]) * (s[..., 1] - p[..., 1])
                 - (r[..., 1] - p[..., 1]) * (s[..., 0] - p[..., 0]))
 
@@ -262,7 +266,39 @@ def crossings(q, other=None) -> np.ndarray:
     if other is None:
         n = len(q)
         i, j = np.indices(hit.shape)
-        hit &= (np.abs(i - j) > 1) & (np.abs(i - j) != n - 1)
+        hit &= (j - i > 1) & (j - i != n - 1)
     i, j = np.nonzero(hit)
     t = (o1[i, j] / (o1[i, j] - o2[i, j]))[:, None]
-    return c[j] + t * (d[j] - c[j]) if len(i) else np.empty((0, 2))
+    return i, j, (c[j] + t * (d[j] - c[j]) if len(i) else np.empty((0, 2)))
+
+
+def crossings(q, other=None) -> np.ndarray:
+    """Points (k, 2) where the closed loop ``q`` (n, 2) crosses itself (two facets that are
+    not neighbours meet) or, with ``other`` (m, 2, 2) segments, crosses one of them."""
+    return _pairs(q, other)[2]
+
+
+def untangle(p, protect=None, max_knots: int = 50):
+    """(loop, index of each of its vertices in ``p`` (−1: a crossing point)): the closed loop
+    ``p`` (n, 2) with each self-crossing undone by cutting off its knot — at a crossing of
+    facets i and j the loop runs X → p[i+1] … p[j] → X or X → p[j+1] … p[i] → X; the side
+    with fewer vertices (none ``protect``-ed, else the other side) is dropped and X kept
+    (a fold of the machined surface crossed the baseline's boundary at 6 across t0, 74 % of
+    travel: gmsh then made a mesh dolfinx could not read)."""
+    p = np.asarray(p, dtype=float)
+    idx = np.arange(len(p))
+    protect = np.zeros(len(p), bool) if protect is None else np.asarray(protect, bool)
+    for _ in range(max_knots):
+        i, j, x = _pairs(p)
+        if not len(i):
+            break
+        i, j, x = int(i[0]), int(j[0]), x[0]
+        inner = np.arange(i + 1, j + 1)
+        outer = np.concatenate([np.arange(j + 1, len(p)), np.arange(0, i + 1)])
+        drop_inner = len(inner) <= len(outer)
+        if drop_inner and protect[idx[inner]].any() and not protect[idx[outer]].any():
+            drop_inner = False
+        keep = outer if drop_inner else inner  # the loop X, then the kept side in order
+        p = np.vstack([x, p[keep]])
+        idx = np.concatenate([[-1], idx[keep]])
+    return p, idx

@@ -233,7 +233,13 @@ class FEEngine:
         due, q = R.needs_remesh(self.model, threshold=threshold, every=every)
         if not due:
             return True
-        rep = remesh_engine(self)
+        try:
+            rep = remesh_engine(self)
+        except RuntimeError as e:  # no valid new mesh or transfer (fem.remesh, fem.transfer)
+            m = self.model
+            m.distortion = m.degenerate_record()
+            m.distortion.reason = f"remeshing failed at step {m.step_count}: {e}"
+            return False
         q_new = R.needs_remesh(self.model)[1]
         self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
                               "quality_before": q, "quality_after": q_new, **rep.as_dict()})

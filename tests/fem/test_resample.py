@@ -181,3 +181,28 @@ def test_crowded_soft_vertices_are_thinned():
     kept_bottom = sorted(p[s, 0] for s in src if 0 < s < 100)
     assert kept_bottom == pytest.approx(0.06 * np.arange(1, 17), abs=1e-12)
     assert rep.area_new == pytest.approx(1.0, abs=1e-14)
+
+
+def test_a_self_crossing_knot_is_cut_off():
+    """Exact problem: the unit square whose bottom side runs (0, 0) → (0.3, 0) → (0.6, 0) →
+    (0.6, 0.1) → (0.5, −0.1) → (0.8, 0) → (1, 0): the facet (0.6, 0.1)–(0.5, −0.1) crosses
+    (0.3, 0)–(0.6, 0) at X = (0.55, 0), making a knot X → (0.6, 0) → (0.6, 0.1) → X.
+    :func:`fem.resample.untangle` drops the knot's two vertices and keeps X: no crossing is
+    left, and the area is the square's plus the dip X, (0.5, −0.1), (0.8, 0) below the
+    side, ½ · 0.25 · 0.1 = 0.0125, so 1.0125; the other vertices keep their indices.
+    :func:`fem.resample.resample_loop` untangles before re-sampling."""
+    from fem.resample import crossings, resample_loop, untangle
+
+    p = np.array([[0, 0], [0.3, 0], [0.6, 0], [0.6, 0.1], [0.5, -0.1], [0.8, 0], [1, 0],
+                  [1, 1], [0, 1]], float)
+    assert len(crossings(p)) == 1
+    q, idx = untangle(p)
+    assert len(crossings(q)) == 0
+    assert len(q) == len(p) - 1
+    assert q[idx < 0] == pytest.approx(np.array([[0.55, 0.0]]), abs=1e-15)
+    assert sorted(idx[idx >= 0].tolist()) == [0, 1, 4, 5, 6, 7, 8]
+    q2 = q[np.r_[1:len(q), 0]]  # any start
+    a = 0.5 * np.sum(q2[:, 0] * np.roll(q2[:, 1], -1) - np.roll(q2[:, 0], -1) * q2[:, 1])
+    assert a == pytest.approx(1.0125, rel=1e-13)
+    r, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1)
+    assert len(crossings(r)) == 0
