@@ -178,7 +178,7 @@ def size_field(scene):
 
 def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
            comm=None, *, resample: dict | None = None, stats: dict | None = None,
-           min_quality: float = 0.3) -> MeshBundle:
+           min_quality: float = 0.3, split_below: float = 0.25) -> MeshBundle:
     """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
     ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
@@ -189,7 +189,9 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
     and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
     tries of :data:`ATTEMPTS` are taken in turn until one's smallest scaled Jacobian reaches
-    ``min_quality``; else the best of them is returned."""
+    ``min_quality``; else the best of them is returned — the split one only where no unsplit
+    one reached ``split_below`` (it doubles the cells and halves the kept boundary facets for
+    good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge)."""
     import gmsh
     from mpi4py import MPI
 
@@ -206,6 +208,8 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     best = None
     try:
         for algorithm, split in ATTEMPTS:
+            if split and best is not None and best[0] >= split_below:
+                break  # an unsplit mesh good enough: the split doubles cells (module doc)
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
