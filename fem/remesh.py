@@ -43,7 +43,7 @@ import numpy as np
 from numba import njit
 
 from . import contact as C
-from .mesh import MeshBundle
+from .mesh import TOOL, MeshBundle
 
 #: further gmsh options of the remesh (name: value)
 GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blossom then
@@ -56,6 +56,11 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 #: :func:`remesh`'s ``min_quality`` (rake0 at 6 across t0, 28 % of travel: frontal-Delaunay
 #: for quads put a 177.5° corner on the chip's free surface, 0.043; frontal-Delaunay 0.52)
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
+#: bodies whose interior size comes from their own boundary facets (gmsh's extension from the
+#: boundary), not from the size field: the tool (body 2), which is never re-sampled and keeps
+#: the fine facets of its edge (rake30-round's 4 µm ones, where the field asks 42 µm at 6
+#: across t0: blossom then left triangles in every unsplit try)
+BOUNDARY_SIZED: set = {TOOL}
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
 _NB = np.array(_NEIGHBOURS, dtype=np.int64)
@@ -346,7 +351,12 @@ def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
         mesh.setAlgorithm(2, s, algorithm)
         mesh.setRecombine(2, s)
     f = 2.0 if split else 1.0
-    mesh.setSizeCallback(lambda dim, tag, px, py, pz, lc: f * size(px, py))
+    own = {s for b, s in surfaces.items() if b in BOUNDARY_SIZED}
+
+    def size_at(dim, tag, px, py, pz, lc):  # gmsh's size callback
+        return lc if (dim == 2 and tag in own) else f * size(px, py)
+
+    mesh.setSizeCallback(size_at)
     gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)  # blossom
     gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1 if split else 0)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)

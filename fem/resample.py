@@ -14,8 +14,10 @@ builds the new boundary of one closed loop instead:
   facet between two ``fixed`` vertices stays as it is (so a tagged facet, both of whose
   nodes are fixed, is carried verbatim); any other facet is re-sampled.
 * **sharp corners cut off**: a convex vertex (material side) of interior angle below
-  ``sharp_deg`` (default 35°; the element at a corner of angle θ has a scaled Jacobian of at
-  most sin θ, 0.57 at 35°) that is not fixed is replaced by the two points at arc distance
+  ``sharp_deg`` (default 50°: the element at a corner of angle θ has a scaled Jacobian of at
+  most sin θ, and a thin flap of the machined surface — a 44° tip beside a 312° notch, one
+  element thick, baseline at 6 across t0, 83 % of travel — gave no gmsh mesh better than
+  0.196 with the tip kept, 0.43 with it cut) that is not fixed is replaced by the two points at arc distance
   ``d = h`` (the size field at the vertex, at most half the arc to the next kept or sharp
   vertex) along the boundary either side: the chord between them becomes a facet. For a
   corner between two straight facets the area removed is the triangle ``½ d² sin θ``.
@@ -32,9 +34,10 @@ convex stretch and add a sliver outside each concave one: the area, and with it 
 (:mod:`fem.remap`: a new cell's density is the old mass it overlaps over the area it
 overlaps), would change by the sum of these lenses. So the new interior points of each run
 are then moved along their normals by one offset δ that makes the signed area between the
-old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta): the area of a
-loop changes only by the cut-off corners. The largest distance of an old vertex from the
-chord that replaces it plus |δ|, ``deviation``, bounds how far a new mesh point can lie
+old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta), or, for the
+two runs beside a cut-off corner, minus half the area cut off each: the loop's area is kept
+(to the three Newton steps' round-off) and the material of the cut corner moved beside it.
+The largest distance of an old vertex from the chord that replaces it plus |δ|, ``deviation``, bounds how far a new mesh point can lie
 outside the old mesh: :func:`fem.transfer.transfer` is given 1.5 × it as its ``padding``
 (points within it are evaluated by the old cell nearest to them, extrapolated; farther
 points still raise).
@@ -117,10 +120,11 @@ def _place(pts, s_pts, s_sub, w_sub, n):
     return new, dev
 
 
-def _restore_area(run, new):
+def _restore_area(run, new, gain: float = 0.0):
     """(``new`` moved along its vertex normals by one offset δ so that the polygon between the
-    old polyline ``run`` (k+1, 2) and the new one (its ends, ``new`` between) has zero signed
-    area, |δ| [m]): three Newton steps on the area, which is quadratic in δ."""
+    old polyline ``run`` (k+1, 2) and the new one (its ends, ``new`` between) has the signed
+    area −``gain`` (the run adds ``gain`` [m²] of material; 0: the run's area kept), |δ| [m]):
+    three Newton steps on the area, which is quadratic in δ."""
     ends = run[[0, -1]]
 
     def lens(q):  # signed area between the old polyline and the new one
@@ -132,16 +136,16 @@ def _restore_area(run, new):
     delta = 0.0
     for _ in range(3):
         q = new + delta * nrm
-        a0 = lens(q)
+        a0 = lens(q) + gain
         eps = 1e-3 * max(abs(delta), 1e-6 * float(np.hypot(*np.diff(run, axis=0).T).sum()))
-        da = (lens(q + eps * nrm) - a0) / eps
+        da = (lens(q + eps * nrm) + gain - a0) / eps
         if da == 0.0:
             break
         delta -= a0 / da
     return new + delta * nrm, abs(delta)
 
 
-def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float = 25.0,
+def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float = 25.0,
                   even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6):
     """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
     ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
@@ -204,16 +208,18 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float
     # normalise positions into [0, total) and order (a chamfer may straddle the start)
     breaks = sorted(((b[0] % total,) + b[1:] for b in breaks), key=lambda b: b[0])
     runs = []  # (start point, its source, polyline to re-sample or None, its weights, n)
+    caps = []  # (index in runs, area [m²] cut off) of each chamfer
     for i, (sa, pa, src_a, chamfer) in enumerate(breaks):
         sb, pb, src_b, _ = breaks[(i + 1) % len(breaks)]
-        if chamfer:  # the cut-off corner: one chord, no points on it
-            runs.append((pa, src_a, None, None, 1))
-            continue
         if sb <= sa:
             sb += total
         sv, eps = s[:n], 1e-12 * total
         s_in = np.concatenate([sv[(sv > sa + eps) & (sv < sb - eps)],
                                sv[(sv + total > sa + eps) & (sv + total < sb - eps)] + total])
+        if chamfer:  # the cut-off corner: one chord, no points on it
+            caps.append((len(runs), _area(np.vstack([pa, _point_at(s, pts, s_in % total), pb]))))
+            runs.append((pa, src_a, None, None, 1))
+            continue
         if not len(s_in) and src_a >= 0 and src_b >= 0 and fixed[src_a] and fixed[src_b]:
             runs.append((pa, src_a, None, None, 1))  # one old facet between two fixed
             continue                                 # vertices (a tagged one): kept
@@ -225,15 +231,21 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 35.0, feature_deg: float
         if free:                                                     # exceeded most
             k = max(free, key=lambda k: runs[k][3][2][-1] / runs[k][4])
             runs[k] = runs[k][:4] + (runs[k][4] + 1,)
+    gain = np.zeros(len(runs))  # area [m²] each run is to add: the neighbouring caps'
+    for k, a in caps:
+        side = [j % len(runs) for j in (k - 1, k + 1)  # runs with a point to move
+                if runs[j % len(runs)][2] is not None and runs[j % len(runs)][4] > 1]
+        for j in side:
+            gain[j] += a / len(side)
     out_p, out_src = [], []
     dev = 0.0
-    for pa, src_a, run, w, k in runs:
+    for r, (pa, src_a, run, w, k) in enumerate(runs):
         out_p.append(pa)
         out_src.append(src_a)
         if run is not None:
             new, d = _place(run, *w, k)
             if keep_area and len(new):
-                new, off = _restore_area(run, new)
+                new, off = _restore_area(run, new, gain[r])
                 d += off
             dev = max(dev, d)
             out_p += list(new)

@@ -64,7 +64,8 @@ def _spike(theta_deg=10.0, height=10.0):
 
 def test_a_10_degree_spike_is_cut_by_the_closed_form_triangle():
     """Exact problem: the polygon of :func:`_spike` (θ = 10°, height 10), re-sampled to
-    h = 0.5. The apex (interior angle 10° < 35°) is sharp: it is replaced by the two points
+    h = 0.5, first without the area restoring offset (``keep_area=False``). The apex
+    (interior angle 10° < 50°) is sharp: it is replaced by the two points
     at distance d = h = 0.5 along its two sides, so the removed area is the triangle
     ½ d² sin θ exactly (the sides are straight, so re-sampling them changes nothing else);
     the interior angle at both chamfer ends is 90° + θ/2 = 95°, every other new point lies
@@ -74,7 +75,7 @@ def test_a_10_degree_spike_is_cut_by_the_closed_form_triangle():
 
     th, d = math.radians(10.0), 0.5
     p = _spike()
-    q, src, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: d)
+    q, src, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: d, keep_area=False)
     assert rep.cut == 1
     assert rep.area_old - rep.area_new == pytest.approx(0.5 * d * d * math.sin(th), rel=1e-12)
     interior = np.degrees(np.pi - turning_angles(q))[src < 0]  # the new points
@@ -84,6 +85,24 @@ def test_a_10_degree_spike_is_cut_by_the_closed_form_triangle():
     assert interior[~ends] == pytest.approx(np.full((~ends).sum(), 180.0), abs=1e-9)
     assert sorted(int(s) for s in src if s >= 0) == [0, 1, 2, 3, 5, 6]
     assert not np.any(np.all(np.isclose(q, p[4]), axis=1))  # the apex is gone
+
+
+def test_the_cut_corner_area_is_given_back_beside_it():
+    """Exact problem: the spike of :func:`_spike` re-sampled at h = 0.5 with ``keep_area``
+    (the default): the apex is cut as in the test above, and the two runs beside it (the
+    spike's sides) are moved outward by the offset that adds half the cut triangle each, so
+    the loop's area is the old one (three Newton steps on an area quadratic in the offset:
+    1e-12 relative), the chamfer points lie within ``deviation`` of the old sides, and the
+    rectangle's corners are untouched."""
+    from fem.resample import resample_loop
+
+    p = _spike()
+    q, src, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.5)
+    assert rep.cut == 1
+    assert rep.area_new == pytest.approx(rep.area_old, rel=1e-12)
+    assert 0.0 < rep.deviation < 0.5
+    for k in (0, 1, 2, 6):
+        assert q[src == k] == pytest.approx(p[k:k + 1], abs=1e-15)
 
 
 def test_fixed_vertices_and_their_facets_are_kept():
