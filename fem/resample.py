@@ -37,8 +37,8 @@ are then moved along their normals by one offset δ that makes the signed area b
 old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta), or, for the
 two runs beside a cut-off corner, minus half the area cut off each: the loop's area is kept
 (to the three Newton steps' round-off) and the material of the cut corner moved beside it.
-The largest distance of an old vertex from the chord that replaces it plus |δ|, ``deviation``, bounds how far a new mesh point can lie
-outside the old mesh: :func:`fem.transfer.transfer` is given 1.5 × it as its ``padding``
+The largest distance of an old vertex from the chord that replaces it plus |δ|,
+``deviation``, bounds how far a new mesh point can lie outside the old mesh: :func:`fem.transfer.transfer` is given 1.5 × it as its ``padding``
 (points within it are evaluated by the old cell nearest to them, extrapolated; farther
 points still raise).
 """
