@@ -38,9 +38,9 @@ old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta), 
 two runs beside a cut-off corner, minus half the area cut off each: the loop's area is kept
 (to the three Newton steps' round-off) and the material of the cut corner moved beside it.
 The largest distance of an old vertex from the chord that replaces it plus |δ|,
-``deviation``, bounds how far a new mesh point can lie outside the old mesh: :func:`fem.transfer.transfer` is given 1.5 × it as its ``padding``
-(points within it are evaluated by the old cell nearest to them, extrapolated; farther
-points still raise).
+``deviation``, bounds how far a new mesh point can lie outside the old mesh:
+:func:`fem.transfer.transfer` is given 1.5 × it as its ``padding`` (points within it are
+evaluated by the old cell nearest to them, extrapolated; farther points still raise).
 """
 
 from __future__ import annotations
