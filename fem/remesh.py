@@ -183,13 +183,15 @@ def size_field(scene):
 
 def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
            comm=None, *, resample: dict | None = None, stats: dict | None = None,
-           min_quality: float = 0.3, split_below: float = 0.25) -> MeshBundle:
+           min_quality: float = 0.3, split_below: float = 0.25,
+           resample_opts: dict | None = None) -> MeshBundle:
     """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
     ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
     ``resample`` ``{body tag: fixed (nn,) bool}``: the boundary of those bodies re-sampled
     (:func:`fem.resample.resample_loop`, every tagged node kept, the ``fixed`` ones as its
-    ``soft`` vertices: kept where they do not crowd); the
+    ``soft`` vertices: kept where they do not crowd; ``resample_opts`` ``{body: keyword
+    arguments of resample_loop}``); the
     others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
     :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
     and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
@@ -209,7 +211,8 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     if init_here:
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
-    geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats)
+    geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats,
+                         resample_opts or {})
     best = None
     try:
         for algorithm, split in ATTEMPTS:
@@ -240,7 +243,7 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
             gmsh.finalize()
 
 
-def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
+def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
     """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
     boundary loops, re-sampled for the bodies in ``resample``."""
     from .resample import LoopReport, crossings
@@ -267,7 +270,8 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
             p = x[loop, :2]
             if body in resample:
                 soft = np.asarray(resample[body], dtype=bool)[loop] & ~tagged[loop]
-                p, src, rep = _resample_safe(p, tagged[loop] | soft, soft, size, others(body))
+                p, src, rep = _resample_safe(p, tagged[loop] | soft, soft, size, others(body),
+                                             opts.get(body, {}))
             else:
                 src = np.arange(len(loop))
                 a = polygon_area(p)
@@ -293,7 +297,7 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats):
     return out
 
 
-def _resample_safe(p, fixed, soft, size, other, tries: int = 4):
+def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
     """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
     where the new loop crosses itself or another body's boundary (``other`` segments) fixed
     and the loop re-sampled again; after ``tries`` every vertex is kept (the loop only
@@ -313,7 +317,7 @@ def _resample_safe(p, fixed, soft, size, other, tries: int = 4):
         return np.vstack([crossings(q), hits])
 
     for _ in range(tries):
-        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard)
+        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard, **opts)
         hits = new_hits(q)
         if not len(hits):
             return q, src, rep
@@ -321,7 +325,7 @@ def _resample_safe(p, fixed, soft, size, other, tries: int = 4):
             near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
             fixed |= near
             hard |= near
-    return resample_loop(p, np.ones(len(p), dtype=bool), size)
+    return resample_loop(p, np.ones(len(p), dtype=bool), size, **opts)
 
 
 def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:

@@ -16,7 +16,8 @@ The workpiece's boundary is re-sampled to the size field (the effect's ``boundar
 in contact with the tool (within :data:`CONTACT_GAP` × the fine spacing of the tool's
 boundary; thinned where they crowd) are kept, every other boundary point is new, on (or
 within the area-keeping offset of) the old boundary, and its contact is made again by the
-penalty law from its position. The tool's boundary is kept node for node. The report's
+penalty law from its position. The tool's boundary keeps every vertex where it turns
+(:data:`TOOL_RESAMPLE`); its straight faces are re-sampled. The report's
 ``boundary`` gives the area change of the re-sampling, the mass change before the per-body
 correction as a share of the chip's mass (ρ t0 V t, the material cut so far), the largest
 deviation and the corners cut.
@@ -43,6 +44,11 @@ from . import run as frun
 #: contact: kept by the re-sampling (contact of the other new boundary points is made again
 #: by the penalty law from their positions, which lie on the old boundary)
 CONTACT_GAP = 0.1
+#: the tool's re-sampling: every vertex where its boundary turns by 1° or more is a feature
+#: (kept: its edge, round or sharp, keeps its shape) and no corner is cut; only its straight
+#: faces are re-sampled — where a split fallback (fem.remesh.ATTEMPTS) had halved them, the
+#: halves stayed in every later remesh (baseline at 6 across t0: 1,450 → 15,992 cells)
+TOOL_RESAMPLE = {"feature_deg": 1.0, "sharp_deg": 0.0, "thin": 0.0}
 
 
 def remesh_engine(engine):
@@ -58,12 +64,15 @@ def remesh_engine(engine):
     tags = {fmesh.BOTTOM: info["driven"]}
     if "clamp" in info:
         tags[fmesh.CLAMP] = info["clamp"]
-    resample = {}
+    resample, opts = {}, {}
     if (engine.remeshing or {}).get("boundary", "resample") == "resample":
         resample[fmesh.WORKPIECE] = contact_nodes(m, bodies, CONTACT_GAP * scene.fine_spacing)
+        if fmesh.TOOL in bodies:  # only its collinear points go (module doc)
+            resample[fmesh.TOOL] = np.zeros(m.x.shape[0], dtype=bool)
+            opts[fmesh.TOOL] = TOOL_RESAMPLE
     stats: dict = {}
     bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags,
-                      resample=resample, stats=stats)
+                      resample=resample, stats=stats, resample_opts=opts)
     t_mesh = time.perf_counter() - t0
     new_body = fmesh.cell_bodies(bundle)
     out = {}
