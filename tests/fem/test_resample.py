@@ -225,3 +225,33 @@ def test_a_self_crossing_knot_is_cut_off():
     assert a == pytest.approx(1.0125, rel=1e-13)
     r, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1)
     assert len(crossings(r)) == 0
+
+
+def test_tool_resampling_keeps_its_edge_and_respaces_its_faces():
+    """Exact problem: a tool-like wedge, counter-clockwise: the triangle A = (0, 0),
+    B = (2, 0), C = (0, 2 tan 30°), whose corner B has the interior angle 30° (a sharp tool
+    tip), its corner A rounded by a quarter circle of radius r = 0.1 about (r, r) (5 points,
+    turning 22.5° at each inner one), its faces carrying the halved facets a split leaves
+    (spacing 0.05). With :data:`fem.remesh_scene.TOOL_RESAMPLE` and h = 0.2: no corner is cut
+    (B stays although below 50°), every vertex where the boundary turns by ≥ 1° stays (the
+    round, B, C), the straight faces are re-spaced (fewer vertices), and the area is the
+    old one to round-off (every run is straight)."""
+    from fem.remesh_scene import TOOL_RESAMPLE
+    from fem.resample import resample_loop, turning_angles
+
+    c, r = 2 * math.tan(math.radians(30.0)), 0.1
+    bottom = [[x, 0.0] for x in np.arange(r, 2.0 - 1e-9, 0.05)]
+    hyp = [[2.0 * (1 - s), c * s] for s in np.arange(0.0, 1.0 - 1e-9, 0.025)]
+    left = [[0.0, y] for y in np.arange(c, r + 1e-9, -0.05)]
+    th = np.radians([202.5, 225.0, 247.5])
+    arc = [[r + r * math.cos(a), r + r * math.sin(a)] for a in th]
+    p = np.array([*bottom, *hyp, *left, [0.0, r], *arc], float)
+    turning = np.abs(np.degrees(turning_angles(p))) >= 1.0
+    tip = int(np.argmin(np.hypot(*(p - [2.0, 0.0]).T)))
+    assert np.degrees(np.pi - turning_angles(p))[tip] == pytest.approx(30.0, abs=1e-9)
+    assert turning.sum() == 7  # B, C, and the round's 5 points
+    q, src, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.2, **TOOL_RESAMPLE)
+    assert rep.cut == 0
+    assert set(np.flatnonzero(turning).tolist()) <= set(src[src >= 0].tolist())
+    assert rep.n_new < rep.n_old
+    assert rep.area_new == pytest.approx(rep.area_old, rel=1e-12)
