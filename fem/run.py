@@ -61,6 +61,8 @@ from .timestep import estimated_dt  # noqa: F401  (the engine's step estimate, s
 
 #: the run ends 'distorted' when the stable step falls below this fraction of the first one
 DT_COLLAPSE = 1e-4
+#: a remesh below the quality threshold is kept only above this (FEEngine._remesh_if_due)
+REMESH_FLOOR = 0.05
 
 
 def _tool_loop(model, tool_cells) -> np.ndarray:
@@ -219,18 +221,20 @@ class FEEngine:
 
     def _remesh_if_due(self) -> bool:
         """Remesh (:func:`fem.remesh_scene.remesh_engine`) when :func:`fem.remesh.needs_remesh`
-        says so, and record the transfer (:meth:`remesh_summary`). False (the run ends
-        ``distorted``) when the new mesh's quality is still below the threshold (no gmsh
-        try of the re-sampled polygon did better). Remeshing again at every step would then
-        compound the transfers' extrapolation (rake0 at 6 across t0 with every boundary node
-        kept: 11 remeshes in 11 steps at quality 0.04, the elastic energy 1.07 → 22 J/m)."""
+        says so, and record the transfer (:meth:`remesh_summary`). A new mesh below the
+        threshold (no gmsh try of the re-sampled polygon did better) is kept if it is better
+        than the old one and above :data:`REMESH_FLOOR`, and the next remesh waits until the
+        quality falls to half of it (remeshing at every step would compound the transfers'
+        extrapolation: rake0 at 6 across t0 with every boundary node kept, 11 remeshes in 11
+        steps at quality 0.04, the elastic energy 1.07 → 22 J/m); else False (``distorted``)."""
         from . import remesh as R
         from .remesh_scene import remesh_engine
 
         p = self.remeshing
         every = None if p["every"] is None else int(p["every"])
         threshold = float(p["threshold"])
-        due, q = R.needs_remesh(self.model, threshold=threshold, every=every)
+        trigger = min(threshold, getattr(self, "_trigger", threshold))
+        due, q = R.needs_remesh(self.model, threshold=trigger, every=every)
         if not due:
             return True
         try:
@@ -243,7 +247,8 @@ class FEEngine:
         q_new = R.needs_remesh(self.model)[1]
         self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
                               "quality_before": q, "quality_after": q_new, **rep.as_dict()})
-        if q_new >= threshold:
+        self._trigger = threshold if q_new >= threshold else 0.5 * q_new
+        if q_new >= threshold or q_new > max(q, REMESH_FLOOR):
             return True
         m = self.model
         qs = np.where(m.alive, R.scaled_jacobian(m.x, m.cells, m.sign0), np.inf)
@@ -252,8 +257,8 @@ class FEEngine:
                                           m.time)
         m.distortion.reason = (f"remeshing could not restore the element quality: the new "
                                f"mesh's smallest scaled Jacobian {q_new:.3g} is below the "
-                               f"threshold {threshold:g} (no gmsh try of the re-sampled "
-                               f"boundary polygon did better: fem.remesh.ATTEMPTS)")
+                               f"threshold {threshold:g}, the old one's {q:.3g} and "
+                               f"REMESH_FLOOR {REMESH_FLOOR:g} (fem.remesh.ATTEMPTS)")
         return False
 
     def remesh_summary(self) -> dict:
@@ -276,6 +281,8 @@ class FEEngine:
                     (abs(b.get("transfer_mass_change_chip", 0.0)) for b in bd), default=0.0)),
                 "quality_after_min": float(min((e["quality_after"] for e in ev),
                                                default=float("nan"))),
+                "below_threshold": sum(e["quality_after"] < self.remeshing["threshold"]
+                                       for e in ev),
                 "gmsh_s": float(sum(e["remesh_s"] for e in ev)),
                 "transfer_energy": float(lost),
                 "transfer_energy_share": float(lost / w) if w else 0.0,
