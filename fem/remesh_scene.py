@@ -51,9 +51,11 @@ CONTACT_GAP = 0.1
 TOOL_RESAMPLE = {"feature_deg": 1.0, "sharp_deg": 0.0, "thin": 0.0}
 
 
-def remesh_engine(engine):
+def remesh_engine(engine, accept: float | None = None):
     """Remesh ``engine`` (a :class:`fem.run.FEEngine`) in place; returns the transfer report
-    (:class:`fem.restart.Report`) with ``remesh_s`` (gmsh) and ``wall_s``/``cpu_s`` (all)."""
+    (:class:`fem.restart.Report`) with ``remesh_s`` (gmsh) and ``wall_s``/``cpu_s`` (all).
+    ``accept``: the smallest scaled Jacobian a new mesh must have to replace the old one;
+    below it nothing changes and None is returned."""
     t0, c0 = time.perf_counter(), time.process_time()
     scene, m, info = engine.scene, engine.model, engine.info
     if not m.alive.all():
@@ -74,6 +76,8 @@ def remesh_engine(engine):
     bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags,
                       resample=resample, stats=stats, resample_opts=opts)
     t_mesh = time.perf_counter() - t0
+    if accept is not None and R.mesh_quality(bundle.mesh).min() < accept:
+        return None
     new_body = fmesh.cell_bodies(bundle)
     out = {}
 

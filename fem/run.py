@@ -221,12 +221,10 @@ class FEEngine:
 
     def _remesh_if_due(self) -> bool:
         """Remesh (:func:`fem.remesh_scene.remesh_engine`) when :func:`fem.remesh.needs_remesh`
-        says so, and record the transfer (:meth:`remesh_summary`). A new mesh below the
-        threshold (no gmsh try of the re-sampled polygon did better) is kept if it is better
-        than the old one and above :data:`REMESH_FLOOR`, and the next remesh waits until the
-        quality falls to half of it (remeshing at every step would compound the transfers'
-        extrapolation: rake0 at 6 across t0 with every boundary node kept, 11 remeshes in 11
-        steps at quality 0.04, the elastic energy 1.07 → 22 J/m); else False (``distorted``)."""
+        says so; record it (:meth:`remesh_summary`). A new mesh below the threshold replaces
+        the old only if better; the next remesh then waits for half the better one's quality
+        (remeshing every step compounds the transfers: rake0, 6 across t0, 11 remeshes in 11
+        steps at 0.04, elastic energy 1.07 → 22 J/m). False once none beats REMESH_FLOOR."""
         from . import remesh as R
         from .remesh_scene import remesh_engine
 
@@ -238,27 +236,31 @@ class FEEngine:
         if not due:
             return True
         try:
-            rep = remesh_engine(self)
+            rep = remesh_engine(self, accept=min(threshold, q * (1.0 + 1e-9)))
         except RuntimeError as e:  # no valid new mesh or transfer (fem.remesh, fem.transfer)
             m = self.model
             m.distortion = m.degenerate_record()
             m.distortion.reason = f"remeshing failed at step {m.step_count}: {e}"
             return False
-        q_new = R.needs_remesh(self.model)[1]
-        self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
-                              "quality_before": q, "quality_after": q_new, **rep.as_dict()})
-        self._trigger = threshold if q_new >= threshold else 0.5 * q_new
-        if q_new >= threshold or q_new > max(q, REMESH_FLOOR):
+        if rep is None:  # the new mesh was worse: the old one goes on (declined)
+            self._trigger, self.declined = 0.5 * q, getattr(self, "declined", 0) + 1
+        q_new = q if rep is None else R.needs_remesh(self.model)[1]
+        if rep is not None:
+            self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
+                                  "quality_before": q, "quality_after": q_new,
+                                  **rep.as_dict()})
+            self._trigger = threshold if q_new >= threshold else 0.5 * q_new
+        if q_new > REMESH_FLOOR:
             return True
         m = self.model
         qs = np.where(m.alive, R.scaled_jacobian(m.x, m.cells, m.sign0), np.inf)
         c = int(np.argmin(qs))  # the worst cell of the new mesh
         m.distortion = Distortion.of_cell(m.x[m.cells[c], :2], m.sign0[c], c, m.step_count,
                                           m.time)
-        m.distortion.reason = (f"remeshing could not restore the element quality: the new "
-                               f"mesh's smallest scaled Jacobian {q_new:.3g} is below the "
-                               f"threshold {threshold:g}, the old one's {q:.3g} and "
-                               f"REMESH_FLOOR {REMESH_FLOOR:g} (fem.remesh.ATTEMPTS)")
+        m.distortion.reason = (f"remeshing could not restore the element quality: no new "
+                               f"mesh better than the old one's smallest scaled Jacobian "
+                               f"{q:.3g} and REMESH_FLOOR {REMESH_FLOOR:g} (threshold "
+                               f"{threshold:g}; fem.remesh.ATTEMPTS)")
         return False
 
     def remesh_summary(self) -> dict:
@@ -282,7 +284,7 @@ class FEEngine:
                 "quality_after_min": float(min((e["quality_after"] for e in ev),
                                                default=float("nan"))),
                 "below_threshold": sum(e["quality_after"] < self.remeshing["threshold"]
-                                       for e in ev),
+                                       for e in ev), "declined": getattr(self, "declined", 0),
                 "gmsh_s": float(sum(e["remesh_s"] for e in ev)),
                 "transfer_energy": float(lost),
                 "transfer_energy_share": float(lost / w) if w else 0.0,
