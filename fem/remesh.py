@@ -33,8 +33,11 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 
 Boundary tags are carried **per facet**: ``tags`` maps a facet tag (e.g. :data:`fem.mesh.BOTTOM`)
 to a node set (the driven nodes, the clamp); an old boundary facet whose two nodes both lie in
-the set becomes a gmsh line of that physical group, and so a facet of the new mesh's
-``facet_tags`` with that value. Cell tags: the body number of each surface.
+the set is tagged, and a new facet whose midpoint lies on a tagged old facet becomes a gmsh
+line of that physical group, and so a facet of the new mesh's ``facet_tags`` with that value
+(a re-sampled tagged stretch — straight: driven edges, the clamp — keeps its ends and its
+tag; split fallbacks had halved the driven edge's facets for good: 10,992 cells at 77 % of
+the baseline's travel at 6 across t0). Cell tags: the body number of each surface.
 """
 
 from __future__ import annotations
@@ -189,7 +192,7 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
     ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
     ``resample`` ``{body tag: fixed (nn,) bool}``: the boundary of those bodies re-sampled
-    (:func:`fem.resample.resample_loop`, every tagged node kept, the ``fixed`` ones as its
+    (:func:`fem.resample.resample_loop`, the ends of each tagged stretch kept, the ``fixed`` ones as its
     ``soft`` vertices: kept where they do not crowd; ``resample_opts`` ``{body: keyword
     arguments of resample_loop}``); the
     others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
@@ -268,22 +271,19 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
         out[body] = []
         for loop in boundary_loops(x, cells[sel], sign0[sel]):
             p = x[loop, :2]
+            old_tags = [[t for t in tags if sets[t][a] and sets[t][b]]
+                        for a, b in zip(loop, np.roll(loop, -1), strict=True)]  # per old facet k → k+1
             if body in resample:
                 soft = np.asarray(resample[body], dtype=bool)[loop] & ~tagged[loop]
-                p, src, rep = _resample_safe(p, tagged[loop] | soft, soft, size, others(body),
+                # a tagged stretch keeps its ends; its inside is re-sampled like the rest
+                ends = np.array([old_tags[k] != old_tags[k - 1] for k in range(len(loop))])
+                p, _, rep = _resample_safe(p, ends | soft, soft, size, others(body),
                                              opts.get(body, {}))
             else:
-                src = np.arange(len(loop))
                 a = polygon_area(p)
                 rep = LoopReport(len(loop), len(loop), 0, a, a, 0.0)
             reports.setdefault(body, []).append(rep)
-            ftags = []
-            n_old = len(loop)
-            for k in range(len(p)):
-                a, b = src[k], src[(k + 1) % len(p)]
-                same = a >= 0 and b >= 0 and (b - a) % n_old == 1  # an old facet, kept
-                ftags.append([t for t in tags if same and sets[t][loop[a]]
-                              and sets[t][loop[b]]])
+            ftags = _facet_tags(x[loop, :2], old_tags, p)
             if len(crossings(p)):
                 raise RuntimeError(f"remesh: the boundary of body {body} crosses itself at "
                                    f"{crossings(p)[0].tolist()} m")
@@ -295,6 +295,21 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
         stats["deviation"] = float(max((r.deviation for rs in reports.values() for r in rs),
                                        default=0.0))
     return out
+
+
+def _facet_tags(old, old_tags, new) -> list:
+    """The tags of each facet of the loop ``new``: those of the old facet of the loop ``old``
+    its midpoint lies on (within 1e-9 of the loop's size; re-sampled points lie on the old
+    straight facets, so a tagged straight stretch re-sampled keeps its tag)."""
+    mid = 0.5 * (new + np.roll(new, -1, axis=0))
+    a, ab = old, np.roll(old, -1, axis=0) - old
+    r = mid[:, None, :] - a[None]
+    s = np.clip(np.sum(r * ab[None], axis=2) / np.maximum(np.sum(ab * ab, axis=1), 1e-300),
+                0.0, 1.0)
+    d = np.hypot(*(r - s[..., None] * ab[None]).transpose(2, 0, 1))
+    k = np.argmin(d, axis=1)
+    tol = 1e-9 * float(np.ptp(old, axis=0).max())
+    return [list(old_tags[j]) if d[i, j] <= tol else [] for i, j in enumerate(k)]
 
 
 def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):

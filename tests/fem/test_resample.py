@@ -127,11 +127,11 @@ def test_resampled_remesh_keeps_tags_and_area_of_a_block():
     """Exact problem: the 8×8 block of 1 mm (interior nodes moved by up to 0.3 spacing), its
     bottom (y = 0) nodes tagged 11, remeshed with its boundary re-sampled at 0.09 mm: the
     block is a rectangle, so every new boundary point lies on its sides and the new mesh's
-    area is 1 mm² to round-off; the tagged facets of the new mesh hold exactly the old
-    bottom nodes (fixed: kept with their facets); round(1 mm / 0.09 mm) = 11 facets on each
-    free side, 8 + 33 = 41 in all, made even (42: one more on a side) so blossom recombines
-    all quads without the split fallback (which would halve the tagged facets); the stats
-    give area change 0 and deviation 0."""
+    area is 1 mm² to round-off; the tagged stretch (the bottom) is re-sampled like the
+    rest, its two ends (where the tag starts and stops) kept: round(1 mm / 0.09 mm) = 11
+    facets on each side, 44 in all (even, so blossom recombines all quads without the split
+    fallback), and the new mesh's facets tagged 11 are exactly the bottom's 11, their 12
+    nodes at x = k/11 mm on y = 0; the stats give area change 0 and deviation 0."""
     from fem import remesh as R
     from tests.fem.test_remesh import _block, _facet_nodes
 
@@ -147,11 +147,11 @@ def test_resampled_remesh_keeps_tags_and_area_of_a_block():
                         - (p[:, 3, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 2, 1]))
     assert area.sum() == pytest.approx(H * H, rel=1e-12)
     tagged = xn[np.unique(np.asarray(_facet_nodes(b, 11))), :2]
-    old = m.x[bottom, :2]
-    assert len(tagged) == len(old)
-    assert np.linalg.norm(tagged[:, None] - old[None], axis=2).min(axis=1).max() <= 1e-15 * H
+    assert len(tagged) == 12
+    assert np.sort(tagged[:, 0]) == pytest.approx(np.arange(12) / 11 * H, abs=1e-15 * H)
+    assert tagged[:, 1] == pytest.approx(np.zeros(12), abs=1e-15 * H)
     (rep,) = stats["loops"][1]
-    assert rep.n_new == len(bottom) - 1 + 3 * 11 + 1
+    assert rep.n_new == 44
     assert stats["area_change"][1] == pytest.approx(0.0, abs=1e-12 * H * H)
     assert stats["deviation"] == pytest.approx(0.0, abs=1e-15 * H)
 
