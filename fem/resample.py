@@ -10,9 +10,10 @@ builds the new boundary of one closed loop instead:
   least ``thin`` = 0.6 × the size apart along the loop: compressed contact facets, 8 µm
   where the size is 42 µm, ended the baseline at 6 across t0 with a cell of quality 0.15)
   and the *feature* corners, where the boundary turns by at least ``feature_deg`` (default
-  25°) either way and that are not sharp: the shape, and so the area, is kept there. An old
-  facet between two ``fixed`` vertices stays as it is (so a tagged facet, both of whose
-  nodes are fixed, is carried verbatim); any other facet is re-sampled.
+  25°) either way and that are not sharp: the shape, and so the area, is kept there. Every
+  run between two kept vertices is re-sampled, a single old facet too (an 80 µm facet of
+  the baseline at 9 across t0 between two contact nodes at the tool's tip, 3 sizes long,
+  kept as one facet: blossom then left triangles in every try).
 * **sharp corners cut off**: a convex vertex (material side) of interior angle below
   ``sharp_deg`` (default 50°: the element at a corner of angle θ has a scaled Jacobian of at
   most sin θ, and a thin flap of the machined surface — a 44° tip beside a 312° notch, one
@@ -220,9 +221,6 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
             caps.append((len(runs), _area(np.vstack([pa, _point_at(s, pts, s_in % total), pb]))))
             runs.append((pa, src_a, None, None, 1))
             continue
-        if not len(s_in) and src_a >= 0 and src_b >= 0 and fixed[src_a] and fixed[src_b]:
-            runs.append((pa, src_a, None, None, 1))  # one old facet between two fixed
-            continue                                 # vertices (a tagged one): kept
         run = np.vstack([pa, _point_at(s, pts, s_in % total), pb])
         w = _weights(run, size)
         runs.append((pa, src_a, run, w, max(1, int(round(w[2][-1])))))

@@ -105,11 +105,11 @@ def test_the_cut_corner_area_is_given_back_beside_it():
         assert q[src == k] == pytest.approx(p[k:k + 1], abs=1e-15)
 
 
-def test_fixed_vertices_and_their_facets_are_kept():
+def test_fixed_vertices_are_kept_and_a_long_facet_between_them_refined():
     """Exact problem: the spike polygon with the apex and the bottom corners fixed (as a
-    tagged, driven or contact node is): the apex is not cut although sharp (area unchanged
-    to round-off), and the bottom facet between the two fixed corners comes back as the same
-    single facet (src 0 followed by src 1), so its tag follows it."""
+    contact node is): the apex is not cut although sharp (area unchanged to round-off), and
+    the bottom facet (0, 0)–(4, 0) between the two fixed corners, 8 sizes long, is refined:
+    src 0, then 7 new points at x = 0.5, 1, …, 3.5 on y = 0, then src 1."""
     from fem.resample import resample_loop
 
     p = _spike()
@@ -119,7 +119,10 @@ def test_fixed_vertices_and_their_facets_are_kept():
     assert rep.cut == 0
     assert rep.area_new == pytest.approx(rep.area_old, rel=1e-13)
     i = int(np.flatnonzero(src == 0)[0])
-    assert src[(i + 1) % len(src)] == 1
+    assert src[(i + 8) % len(src)] == 1
+    mid = q[[(i + k) % len(q) for k in range(1, 8)]]
+    assert mid == pytest.approx(np.column_stack([0.5 * np.arange(1, 8), np.zeros(7)]),
+                                abs=1e-14)
     assert 4 in src
 
 
