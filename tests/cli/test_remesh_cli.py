@@ -91,26 +91,30 @@ def test_studies_label_the_method_fe_remesh():
     assert pair_label(SimpleNamespace(method="fem", scene=plain)).startswith("FE separation")
 
 
-def test_a_remesh_that_cannot_restore_the_quality_ends_the_run_distorted(tmp_path):
+def test_a_remesh_below_the_threshold_is_kept_only_if_better_and_waits(tmp_path):
     """Exact problem: the tiny run of the first test with the trigger at threshold 1.0. Every
     unstructured quad mesh has a smallest scaled Jacobian below 1, so the remesh is due before
-    the first step, and the new mesh cannot pass the threshold either. The run must then
-    stop with status ``distorted`` after that one remesh, with the reason and the worst cell of
-    the new mesh recorded. Remeshing at every step instead compounds the transfers (rake0 at 6
-    across t0 did 11 remeshes in 11 steps at quality 0.04, and the elastic energy grew from
-    1.07 to 22 J/m)."""
+    the first step and no new mesh can pass the threshold. The policy
+    (:meth:`fem.run.FEEngine._remesh_if_due`): a new mesh replaces the old one only if its
+    quality is better (recorded: quality_after > quality_before), a worse one is declined,
+    and either way the next try waits until the quality has fallen to half of the better
+    one's — so the run goes on to its end (status complete) with a handful of tries, not one
+    per step (remeshing at every step compounds the transfers: rake0 at 6 across t0 did 11
+    remeshes in 11 steps at quality 0.04, the elastic energy 1.07 → 22 J/m). The energy
+    balance stays within the issue's 2 %."""
     out = tmp_path / "r"
     r = cutbench("run", "baseline", *BASE, "--out", str(out),
                  "--set", "fem.effects.element_deletion=false",
                  "--set", "fem.effects.remeshing.threshold=1.0")
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "distorted" and s["steps"] == 0
-    assert s["remeshing"]["remeshes"] == 1
-    ev = s["remeshing"]["events"][0]
-    assert ev["quality_after"] < 1.0
-    assert "could not restore the element quality" in s["distortion"]["reason"]
-    assert s["distortion"]["step"] == 0
+    assert s["status"] == "complete"
+    rm = s["remeshing"]
+    tries = rm["remeshes"] + rm["declined"]
+    assert 1 <= tries < 20 and s["steps"] > 7000
+    assert all(e["quality_after"] > e["quality_before"] for e in rm["events"])
+    assert rm["below_threshold"] == rm["remeshes"]
+    assert s["max_balance_error"] < 0.02
 
 
 def test_resume_after_a_remesh_is_refused_in_one_line(tmp_path):
