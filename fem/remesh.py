@@ -15,25 +15,29 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 * :func:`size_field` — the scene's graded size: :meth:`cutting.scene.Resolution.spacing_at`
   (the same bands as :mod:`fem.mesh` and the SPH spacing; the function is reused, not copied)
   and the fine spacing within ``t0`` of the tool's sharp corner (the field follows the edge).
-* :func:`remesh` — each body meshed again by gmsh: **every current boundary node is kept** as
-  a mesh node (one gmsh line per boundary facet, transfinite with its two end nodes), so the
-  new boundary *is* the old polygon (area to round-off, the clamp corners kept) and the
-  interior is frontal-Delaunay for quads (else frontal-Delaunay, else Delaunay:
-  :data:`ATTEMPTS`) + blossom recombination at the size field. The
+* :func:`remesh` — each body meshed again by gmsh from its boundary polygon, one gmsh line
+  per facet, transfinite with its two end nodes (no node added on it). By default **every
+  current boundary node is kept** (the new boundary *is* the old polygon: area to round-off,
+  the clamp corners kept); with ``resample`` a body's loops are first re-sampled
+  (:func:`fem.resample.resample_loop`: runs between kept vertices to the size field, sharp
+  corners cut off, an even facet count; the tagged nodes and the caller's fixed nodes kept;
+  a re-sampled loop that would cross itself or another body is re-sampled with the vertices
+  near the crossing kept, else kept whole). The interior is frontal-Delaunay for quads (else
+  frontal-Delaunay, else Delaunay: :data:`ATTEMPTS`, the next also tried when one's quality
+  is below ``min_quality``) + blossom recombination at the size field. The
   element stays the B-bar Q1 of :mod:`fem.model` (locking-free, ``tests/fem/test_remesh.py``
   reruns the locking test on a remeshed block). If blossom leaves triangles (it can on a badly
   graded boundary), the surface is meshed again at twice the size and every element split
   (gmsh ``Mesh.SubdivisionAlgorithm`` 1, all quads; the boundary facets are then halved at
   their midpoints, which lie on the old polygon, so it is still reproduced exactly).
 
-Not done: the boundary is never re-sampled (its nodes are material points kept from the
-first mesh, plus the midpoints of the split fallback, which then stay): no coarsening of a
-stretched free surface or refinement of a compressed one yet.
-
 Boundary tags are carried **per facet**: ``tags`` maps a facet tag (e.g. :data:`fem.mesh.BOTTOM`)
 to a node set (the driven nodes, the clamp); an old boundary facet whose two nodes both lie in
-the set becomes a gmsh line of that physical group, and so a facet of the new mesh's
-``facet_tags`` with that value. Cell tags: the body number of each surface.
+the set is tagged, and a new facet whose midpoint lies on a tagged old facet becomes a gmsh
+line of that physical group, and so a facet of the new mesh's ``facet_tags`` with that value
+(a re-sampled tagged stretch — straight: driven edges, the clamp — keeps its ends and its
+tag; split fallbacks had halved the driven edge's facets for good: 10,992 cells at 77 % of
+the baseline's travel at 6 across t0). Cell tags: the body number of each surface.
 """
 
 from __future__ import annotations
@@ -42,7 +46,7 @@ import numpy as np
 from numba import njit
 
 from . import contact as C
-from .mesh import MeshBundle
+from .mesh import TOOL, MeshBundle
 
 #: further gmsh options of the remesh (name: value)
 GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blossom then
@@ -50,8 +54,16 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 # minimum scaled Jacobian at 6, 9 and 12)
 #: the gmsh tries in turn (2-D algorithm, split): frontal-Delaunay for quads, frontal-Delaunay,
 #: Delaunay — each recombined by blossom — then the split fallback (module doc), whose halved
-#: boundary facets stay in later remeshes (the boundary nodes are kept), so it comes last
+#: boundary facets stay in later remeshes (the boundary nodes are kept), so it comes last.
+#: The next is tried when blossom leaves triangles or the mesh's quality is below
+#: :func:`remesh`'s ``min_quality`` (rake0 at 6 across t0, 28 % of travel: frontal-Delaunay
+#: for quads put a 177.5° corner on the chip's free surface, 0.043; frontal-Delaunay 0.52)
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
+#: bodies whose interior size comes from their own boundary facets (gmsh's extension from the
+#: boundary), not from the size field: the tool (body 2), which is never re-sampled and keeps
+#: the fine facets of its edge (rake30-round's 4 µm ones, where the field asks 42 µm at 6
+#: across t0: blossom then left triangles in every unsplit try)
+BOUNDARY_SIZED: set = {TOOL}
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
 _NB = np.array(_NEIGHBOURS, dtype=np.int64)
@@ -173,10 +185,23 @@ def size_field(scene):
 
 
 def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
-           comm=None) -> MeshBundle:
+           comm=None, *, resample: dict | None = None, stats: dict | None = None,
+           min_quality: float = 0.3, split_below: float = 0.25,
+           resample_opts: dict | None = None) -> MeshBundle:
     """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
-    ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc)."""
+    ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
+    ``resample`` ``{body tag: fixed (nn,) bool}``: the boundary of those bodies re-sampled
+    (:func:`fem.resample.resample_loop`, the ends of each tagged stretch kept, the ``fixed`` ones as its
+    ``soft`` vertices: kept where they do not crowd; ``resample_opts`` ``{body: keyword
+    arguments of resample_loop}``); the
+    others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
+    :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
+    and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
+    tries of :data:`ATTEMPTS` are taken in turn until one's smallest scaled Jacobian reaches
+    ``min_quality``; else the best of them is returned — the split one only where no unsplit
+    one reached ``split_below`` (it doubles the cells and halves the kept boundary facets for
+    good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge)."""
     import gmsh
     from mpi4py import MPI
 
@@ -189,50 +214,151 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     if init_here:
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
+    geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats,
+                         resample_opts or {})
+    best = None
     try:
         for algorithm, split in ATTEMPTS:
+            if split and best is not None and best[0] >= split_below:
+                break  # an unsplit mesh good enough: the split doubles cells (module doc)
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
-                    ok = _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split)
+                    ok = _build(gmsh, geometry, size, tags, algorithm, split)
                     if not ok:
                         continue
                 data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
-                q = mesh_quality(data.mesh).min()
-                if not q > 0.0:
-                    raise RuntimeError(f"remeshed cell with scaled Jacobian {q:.3g} <= 0")
-                return MeshBundle(data.mesh, data.cell_tags, data.facet_tags)
+                q = comm.allreduce(float(mesh_quality(data.mesh).min(initial=np.inf)),
+                                   op=MPI.MIN)
+                if best is None or q > best[0]:
+                    best = (q, MeshBundle(data.mesh, data.cell_tags, data.facet_tags))
+                if q >= min_quality:
+                    break
             finally:
                 gmsh.model.remove()
-        raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
+        if best is None:
+            raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
+        if not best[0] > 0.0:
+            raise RuntimeError(f"remeshed cell with scaled Jacobian {best[0]:.3g} <= 0")
+        return best[1]
     finally:
         if init_here:
             gmsh.finalize()
 
 
-def _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split) -> bool:
-    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
-    geo = gmsh.model.geo
-    lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
+def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
+    """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
+    boundary loops, re-sampled for the bodies in ``resample``."""
+    from .resample import LoopReport, crossings
+
     sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
     for t, nodes in tags.items():
         sets[t][np.asarray(nodes, dtype=np.int64)] = True
-    surfaces = {}
-    all_lines = []
+    tagged = np.zeros(x.shape[0], dtype=bool)
+    for s in sets.values():
+        tagged |= s
+    out = {}
+    reports: dict = {}
+
+    def others(body):  # the other bodies' boundary facets (m, 2, 2)
+        seg = [C.boundary_segments(cells[np.asarray(s)], sign0[np.asarray(s)], x.shape[0])
+               for b, s in bodies.items() if b != body]
+        seg = np.vstack(seg) if seg else np.empty((0, 2), dtype=np.int64)
+        return x[seg][..., :2]
+
     for body, sel in bodies.items():
         sel = np.asarray(sel, dtype=np.int64)
-        loops = boundary_loops(x, cells[sel], sign0[sel])
+        out[body] = []
+        for loop in boundary_loops(x, cells[sel], sign0[sel]):
+            p = x[loop, :2]
+            old_tags = [[t for t in tags if sets[t][a] and sets[t][b]]
+                        for a, b in zip(loop, np.roll(loop, -1), strict=True)]  # per old facet k → k+1
+            if body in resample:
+                soft = np.asarray(resample[body], dtype=bool)[loop] & ~tagged[loop]
+                # a tagged stretch keeps its ends; its inside is re-sampled like the rest
+                ends = np.array([old_tags[k] != old_tags[k - 1] for k in range(len(loop))])
+                p, _, rep = _resample_safe(p, ends | soft, soft, size, others(body),
+                                             opts.get(body, {}))
+            else:
+                a = polygon_area(p)
+                rep = LoopReport(len(loop), len(loop), 0, a, a, 0.0)
+            reports.setdefault(body, []).append(rep)
+            ftags = _facet_tags(x[loop, :2], old_tags, p)
+            if len(crossings(p)):
+                raise RuntimeError(f"remesh: the boundary of body {body} crosses itself at "
+                                   f"{crossings(p)[0].tolist()} m")
+            out[body].append((p, ftags))
+    if stats is not None:
+        stats["loops"] = reports
+        stats["area_change"] = {b: float(sum(r.area_new - r.area_old for r in rs))
+                                for b, rs in reports.items()}
+        stats["deviation"] = float(max((r.deviation for rs in reports.values() for r in rs),
+                                       default=0.0))
+    return out
+
+
+def _facet_tags(old, old_tags, new) -> list:
+    """The tags of each facet of the loop ``new``: those of the old facet of the loop ``old``
+    its midpoint lies on (within 1e-9 of the loop's size; re-sampled points lie on the old
+    straight facets, so a tagged straight stretch re-sampled keeps its tag)."""
+    mid = 0.5 * (new + np.roll(new, -1, axis=0))
+    a, ab = old, np.roll(old, -1, axis=0) - old
+    r = mid[:, None, :] - a[None]
+    s = np.clip(np.sum(r * ab[None], axis=2) / np.maximum(np.sum(ab * ab, axis=1), 1e-300),
+                0.0, 1.0)
+    d = np.hypot(*(r - s[..., None] * ab[None]).transpose(2, 0, 1))
+    k = np.argmin(d, axis=1)
+    tol = 1e-9 * float(np.ptp(old, axis=0).max())
+    return [list(old_tags[j]) if d[i, j] <= tol else [] for i, j in enumerate(k)]
+
+
+def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
+    """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
+    where the new loop crosses itself or another body's boundary (``other`` segments) fixed
+    and the loop re-sampled again; after ``tries`` every vertex is kept (the loop only
+    untangled, :func:`fem.resample.untangle`). Crossings of ``other`` within 3 sizes of one
+    of the old loop's own (a contact penetrating by the penalty law) do not count."""
+    from .resample import crossings, resample_loop
+
+    fixed = fixed.copy()
+    hard = np.zeros(len(p), dtype=bool)  # kept near a crossing: not thinned
+    before = crossings(p, other)  # the old loop's crossings of the other body (contact)
+
+    def new_hits(q):
+        hits = crossings(q, other)
+        if len(before) and len(hits):
+            d = np.hypot(*(hits[:, None] - before[None]).transpose(2, 0, 1)).min(axis=1)
+            hits = hits[d > 3.0 * np.array([size(a, b) for a, b in hits])]
+        return np.vstack([crossings(q), hits])
+
+    for _ in range(tries):
+        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard, **opts)
+        hits = new_hits(q)
+        if not len(hits):
+            return q, src, rep
+        for c in hits:
+            near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
+            fixed |= near
+            hard |= near
+    return resample_loop(p, np.ones(len(p), dtype=bool), size, **opts)
+
+
+def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
+    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
+    geo = gmsh.model.geo
+    lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
+    surfaces = {}
+    all_lines = []
+    for body, loops in geometry.items():
         curve_loops = []
-        for loop in loops:
-            pts = [geo.addPoint(float(x[n, 0]), float(x[n, 1]), 0.0) for n in loop]
+        for p, ftags in loops:
+            pts = [geo.addPoint(float(a), float(b), 0.0) for a, b in p]
             lines = []
-            for k in range(len(loop)):
-                a, b = loop[k], loop[(k + 1) % len(loop)]
-                ln = geo.addLine(pts[k], pts[(k + 1) % len(loop)])
+            for k in range(len(p)):
+                ln = geo.addLine(pts[k], pts[(k + 1) % len(p)])
                 lines.append(ln)
-                for t in tags:
-                    if sets[t][a] and sets[t][b]:
-                        lines_of_tag[t].append(ln)
+                for t in ftags[k]:
+                    lines_of_tag[t].append(ln)
             all_lines += lines
             curve_loops.append(geo.addCurveLoop(lines))
         surfaces[body] = geo.addPlaneSurface(curve_loops)
@@ -244,7 +370,12 @@ def _build(gmsh, x, cells, sign0, bodies, size, tags, algorithm, split) -> bool:
         mesh.setAlgorithm(2, s, algorithm)
         mesh.setRecombine(2, s)
     f = 2.0 if split else 1.0
-    mesh.setSizeCallback(lambda dim, tag, px, py, pz, lc: f * size(px, py))
+    own = {s for b, s in surfaces.items() if b in BOUNDARY_SIZED}
+
+    def size_at(dim, tag, px, py, pz, lc):  # gmsh's size callback
+        return lc if (dim == 2 and tag in own) else f * size(px, py)
+
+    mesh.setSizeCallback(size_at)
     gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)  # blossom
     gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1 if split else 0)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)

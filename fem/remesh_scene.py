@@ -11,6 +11,17 @@ workpiece point takes a value from the tool), the boundary conditions and contac
 :func:`fem.run.equip`, the separation locus transferred with the state (:mod:`fem.restart`),
 and the displacement (for the frames) carried as a nodal field.
 
+The workpiece's boundary is re-sampled to the size field (the effect's ``boundary`` =
+``resample``, the default; :mod:`fem.resample`): the driven nodes and the workpiece nodes
+in contact with the tool (within :data:`CONTACT_GAP` × the fine spacing of the tool's
+boundary; thinned where they crowd) are kept, every other boundary point is new, on (or
+within the area-keeping offset of) the old boundary, and its contact is made again by the
+penalty law from its position. The tool's boundary keeps every vertex where it turns
+(:data:`TOOL_RESAMPLE`); its straight faces are re-sampled. The report's
+``boundary`` gives the area change of the re-sampling, the mass change before the per-body
+correction as a share of the chip's mass (ρ t0 V t, the material cut so far), the largest
+deviation and the corners cut.
+
 Only workpiece + tool scenes with every cell alive are handled (remeshing replaces element
 deletion: the issue's "no chip deletion").
 """
@@ -21,15 +32,30 @@ import time
 
 import numpy as np
 
+from cutting.laws import M_RHO
+
+from . import contact as C
 from . import mesh as fmesh
 from . import remesh as R
 from . import restart as RS
 from . import run as frun
 
+#: a workpiece boundary node within this × the fine spacing of the tool's boundary is in
+#: contact: kept by the re-sampling (contact of the other new boundary points is made again
+#: by the penalty law from their positions, which lie on the old boundary)
+CONTACT_GAP = 0.1
+#: the tool's re-sampling: every vertex where its boundary turns by 1° or more is a feature
+#: (kept: its edge, round or sharp, keeps its shape) and no corner is cut; only its straight
+#: faces are re-sampled — where a split fallback (fem.remesh.ATTEMPTS) had halved them, the
+#: halves stayed in every later remesh (baseline at 6 across t0: 1,450 → 15,992 cells)
+TOOL_RESAMPLE = {"feature_deg": 1.0, "sharp_deg": 0.0, "thin": 0.0}
 
-def remesh_engine(engine):
+
+def remesh_engine(engine, accept: float | None = None):
     """Remesh ``engine`` (a :class:`fem.run.FEEngine`) in place; returns the transfer report
-    (:class:`fem.restart.Report`) with ``remesh_s`` (gmsh) and ``wall_s``/``cpu_s`` (all)."""
+    (:class:`fem.restart.Report`) with ``remesh_s`` (gmsh) and ``wall_s``/``cpu_s`` (all).
+    ``accept``: the smallest scaled Jacobian a new mesh must have to replace the old one;
+    below it nothing changes and None is returned."""
     t0, c0 = time.perf_counter(), time.process_time()
     scene, m, info = engine.scene, engine.model, engine.info
     if not m.alive.all():
@@ -40,8 +66,18 @@ def remesh_engine(engine):
     tags = {fmesh.BOTTOM: info["driven"]}
     if "clamp" in info:
         tags[fmesh.CLAMP] = info["clamp"]
-    bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags)
+    resample, opts = {}, {}
+    if (engine.remeshing or {}).get("boundary", "resample") == "resample":
+        resample[fmesh.WORKPIECE] = contact_nodes(m, bodies, CONTACT_GAP * scene.fine_spacing)
+        if fmesh.TOOL in bodies:  # only its collinear points go (module doc)
+            resample[fmesh.TOOL] = np.zeros(m.x.shape[0], dtype=bool)
+            opts[fmesh.TOOL] = TOOL_RESAMPLE
+    stats: dict = {}
+    bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags,
+                      resample=resample, stats=stats, resample_opts=opts)
     t_mesh = time.perf_counter() - t0
+    if accept is not None and R.mesh_quality(bundle.mesh).min() < accept:
+        return None
     new_body = fmesh.cell_bodies(bundle)
     out = {}
 
@@ -52,17 +88,50 @@ def remesh_engine(engine):
         out["info"] = frun.equip(scene, new, new_body, driven, clamp)
 
     u = m.x[:, :2] - engine.x_initial
-    new, u_new, report = _restart_by_body(m, bundle, scene, bodies, new_body, u, setup)
+    padding = 1e-10 + 1.5 * stats["deviation"]  # new points outside the old mesh (resample)
+    new, u_new, report = _restart_by_body(m, bundle, scene, bodies, new_body, u, setup, padding)
     engine.model, engine.info = new, out["info"]
     engine.x_initial = new.x[:, :2] - u_new
     report.remesh_s = t_mesh
+    area = stats["area_change"].get(fmesh.WORKPIECE, 0.0)
+    rho0 = float(m.mats[0, M_RHO])  # the workpiece's density (as the model runs it) [kg/m³]
+    chip = rho0 * scene.t0 * scene.process.cutting_speed * m.time  # the material cut so far
+    report.boundary = {"area_change": area, "mass_change": rho0 * area, "chip_mass": chip,
+                       "mass_change_chip": (rho0 * area / chip) if chip > 0 else 0.0,
+                       "transfer_mass_change_chip": ((report.mass_interpolated
+                                                     - report.mass_old) / chip)
+                       if chip > 0 else 0.0,
+                       "deviation": stats["deviation"],
+                       "corners_cut": int(sum(r.cut for r in stats["loops"][fmesh.WORKPIECE])),
+                       "nodes_old": int(sum(r.n_old for r in stats["loops"][fmesh.WORKPIECE])),
+                       "nodes_new": int(sum(r.n_new for r in stats["loops"][fmesh.WORKPIECE]))}
     report.wall_s = time.perf_counter() - t0
     report.cpu_s = time.process_time() - c0
     return report
 
 
-def _restart_by_body(m, bundle, scene, bodies, new_body, u, setup):
+def _restart_by_body(m, bundle, scene, bodies, new_body, u, setup, padding=1e-10):
     """:func:`fem.restart.restart` with one transfer per body."""
     pairs = [(old, np.flatnonzero(new_body == b)) for b, old in bodies.items()]
     return RS.restart(m, bundle, frun.material_rows(scene), pairs=pairs, extra_nodal=u,
-                      setup=setup)
+                      setup=setup, padding=padding)
+
+
+def contact_nodes(m, bodies, gap: float) -> np.ndarray:
+    """(nn,) bool: the workpiece's boundary nodes within ``gap`` [m] of the tool's boundary
+    (in contact, or penetrating by less than ``gap``: kept by the re-sampling); all False
+    without a tool body."""
+    out = np.zeros(m.x.shape[0], dtype=bool)
+    if fmesh.TOOL not in bodies:
+        return out
+    w, t = bodies[fmesh.WORKPIECE], bodies[fmesh.TOOL]
+    pts = np.unique(C.boundary_segments(m.cells[w], m.sign0[w], m.x.shape[0]))
+    seg = C.boundary_segments(m.cells[t], m.sign0[t], m.x.shape[0])
+    a, b = m.x[seg[:, 0], :2], m.x[seg[:, 1], :2]
+    p = m.x[pts, :2]
+    ab = b - a
+    r = p[:, None, :] - a[None, :, :]
+    s = np.clip(np.sum(r * ab[None], axis=2) / np.sum(ab * ab, axis=1)[None], 0.0, 1.0)
+    d = np.hypot(*(r - s[..., None] * ab[None]).transpose(2, 0, 1)).min(axis=1)
+    out[pts[d < gap]] = True
+    return out

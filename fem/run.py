@@ -68,6 +68,8 @@ from .timestep import estimated_dt  # noqa: F401  (the engine's step estimate, s
 
 #: the run ends 'distorted' when the stable step falls below this fraction of the first one
 DT_COLLAPSE = 1e-4
+#: a remesh below the quality threshold is kept only above this (FEEngine._remesh_if_due)
+REMESH_FLOOR = 0.05
 
 
 def _tool_loop(model, tool_cells) -> np.ndarray:
@@ -215,47 +217,70 @@ class FEEngine:
 
     def _remesh_if_due(self) -> bool:
         """Remesh (:func:`fem.remesh_scene.remesh_engine`) when :func:`fem.remesh.needs_remesh`
-        says so, and record the transfer (:meth:`remesh_summary`). False (the run ends
-        ``distorted``) when the new mesh's quality is still below the threshold: the kept
-        boundary polygon has a corner no interior mesh can fix (boundary re-sampling is not
-        done). Remeshing again at every step then compounds the transfers' extrapolation
-        (rake0 at 6 across t0: 11 remeshes in 11 steps at quality 0.04, the elastic energy
-        1.07 → 22 J/m)."""
+        says so; record it (:meth:`remesh_summary`). A new mesh below the threshold replaces
+        the old only if better; the next remesh then waits for half the better one's quality
+        (remeshing every step compounds the transfers: rake0, 6 across t0, 11 remeshes in 11
+        steps at 0.04, elastic energy 1.07 → 22 J/m). False once none beats REMESH_FLOOR."""
         from . import remesh as R
         from .remesh_scene import remesh_engine
 
         p = self.remeshing
         every = None if p["every"] is None else int(p["every"])
         threshold = float(p["threshold"])
-        due, q = R.needs_remesh(self.model, threshold=threshold, every=every)
+        trigger = min(threshold, getattr(self, "_trigger", threshold))
+        due, q = R.needs_remesh(self.model, threshold=trigger, every=every)
         if not due:
             return True
-        rep = remesh_engine(self)
-        q_new = R.needs_remesh(self.model)[1]
-        self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
-                              "quality_before": q, "quality_after": q_new, **rep.as_dict()})
-        if q_new >= threshold:
+        try:
+            rep = remesh_engine(self, accept=min(threshold, q * (1.0 + 1e-9)))
+        except RuntimeError as e:  # no valid new mesh or transfer (fem.remesh, fem.transfer)
+            m = self.model
+            m.distortion = m.degenerate_record()
+            m.distortion.reason = f"remeshing failed at step {m.step_count}: {e}"
+            return False
+        if rep is None:  # the new mesh was worse: the old one goes on (declined)
+            self._trigger, self.declined = 0.5 * q, getattr(self, "declined", 0) + 1
+        q_new = q if rep is None else R.needs_remesh(self.model)[1]
+        if rep is not None:
+            self.remeshes.append({"step": self.model.step_count, "time": self.model.time,
+                                  "quality_before": q, "quality_after": q_new,
+                                  **rep.as_dict()})
+            self._trigger = threshold if q_new >= threshold else 0.5 * q_new
+        if q_new > REMESH_FLOOR:
             return True
         m = self.model
         qs = np.where(m.alive, R.scaled_jacobian(m.x, m.cells, m.sign0), np.inf)
         c = int(np.argmin(qs))  # the worst cell of the new mesh
         m.distortion = Distortion.of_cell(m.x[m.cells[c], :2], m.sign0[c], c, m.step_count,
                                           m.time)
-        m.distortion.reason = (f"remeshing could not restore the element quality: the new "
-                               f"mesh's smallest scaled Jacobian {q_new:.3g} is below the "
-                               f"threshold {threshold:g} (a sharp corner of the boundary "
-                               f"polygon, which the remesh keeps)")
+        m.distortion.reason = (f"remeshing could not restore the element quality: no new "
+                               f"mesh better than the old one's smallest scaled Jacobian "
+                               f"{q:.3g} and REMESH_FLOOR {REMESH_FLOOR:g} (threshold "
+                               f"{threshold:g}; fem.remesh.ATTEMPTS)")
         return False
 
     def remesh_summary(self) -> dict:
         """The remeshes of the run: count, wall time (all, and gmsh's part), the energy the
         transfers lost (:attr:`fem.records.Energies.remesh`, in 'other') also as a share of the
         external work, the transfers' mass change before the per-body correction
-        (:attr:`fem.restart.Report.mass_change`: largest |·| and sum) and each remesh."""
+        (:attr:`fem.restart.Report.mass_change`: largest |·| and sum; the largest |·| as a
+        share of the chip's mass ρ t0 V t at the remesh, ``mass_change_chip_max``), the
+        re-sampled boundary's total area change [m²] and corners cut, the lowest quality
+        after a remesh, and each remesh (its ``boundary``: :func:`fem.remesh_scene.remesh_engine`).
+        :meth:`summary_fields` adds ``wall_share``, the remeshes' share of the run's wall time."""
         ev = self.remeshes
         w = self.model.energies()["external_work"]
         lost = self.model.energy.remesh
+        bd = [e.get("boundary") or {} for e in ev]
         return {"remeshes": len(ev), "wall_s": float(sum(e["wall_s"] for e in ev)),
+                "boundary_area_change": float(sum(b.get("area_change", 0.0) for b in bd)),
+                "corners_cut": int(sum(b.get("corners_cut", 0) for b in bd)),
+                "mass_change_chip_max": float(max(
+                    (abs(b.get("transfer_mass_change_chip", 0.0)) for b in bd), default=0.0)),
+                "quality_after_min": float(min((e["quality_after"] for e in ev),
+                                               default=float("nan"))),
+                "below_threshold": sum(e["quality_after"] < self.remeshing["threshold"]
+                                       for e in ev), "declined": getattr(self, "declined", 0),
                 "gmsh_s": float(sum(e["remesh_s"] for e in ev)),
                 "transfer_energy": float(lost),
                 "transfer_energy_share": float(lost / w) if w else 0.0,
@@ -342,6 +367,8 @@ class FEEngine:
         }
         if self.remeshing is not None:
             out["remeshing"] = self.remesh_summary()
+            out["remeshing"]["wall_share"] = (out["remeshing"]["wall_s"] / wall_time_s
+                                              if wall_time_s else 0.0)
         if m.distortion is not None:
             out["distortion"] = m.distortion.as_dict()
         out.update(self.chip_measures())
