@@ -260,34 +260,10 @@ class FEEngine:
         return False
 
     def remesh_summary(self) -> dict:
-        """The remeshes of the run: count, wall time (all, and gmsh's part), the energy the
-        transfers lost (:attr:`fem.records.Energies.remesh`, in 'other') also as a share of the
-        external work, the transfers' mass change before the per-body correction
-        (:attr:`fem.restart.Report.mass_change`: largest |·| and sum; the largest |·| as a
-        share of the chip's mass ρ t0 V t at the remesh, ``mass_change_chip_max``), the
-        re-sampled boundary's total area change [m²] and corners cut, the lowest quality
-        after a remesh, and each remesh (its ``boundary``: :func:`fem.remesh_scene.remesh_engine`).
-        :meth:`summary_fields` adds ``wall_share``, the remeshes' share of the run's wall time."""
-        ev = self.remeshes
-        w = self.model.energies()["external_work"]
-        lost = self.model.energy.remesh
-        bd = [e.get("boundary") or {} for e in ev]
-        return {"remeshes": len(ev), "wall_s": float(sum(e["wall_s"] for e in ev)),
-                "boundary_area_change": float(sum(b.get("area_change", 0.0) for b in bd)),
-                "corners_cut": int(sum(b.get("corners_cut", 0) for b in bd)),
-                "mass_change_chip_max": float(max(
-                    (abs(b.get("transfer_mass_change_chip", 0.0)) for b in bd), default=0.0)),
-                "quality_after_min": float(min((e["quality_after"] for e in ev),
-                                               default=float("nan"))),
-                "below_threshold": sum(e["quality_after"] < self.remeshing["threshold"]
-                                       for e in ev), "declined": getattr(self, "declined", 0),
-                "gmsh_s": float(sum(e["remesh_s"] for e in ev)),
-                "transfer_energy": float(lost),
-                "transfer_energy_share": float(lost / w) if w else 0.0,
-                "mass_change_max": float(max((abs(e["mass_change"]) for e in ev), default=0.0)),
-                "mass_change_sum": float(sum(e["mass_change"] for e in ev)),
-                "threshold": float(self.remeshing["threshold"]), "every": self.remeshing["every"]
-                if self.remeshing["every"] is not None else 0, "events": ev}
+        """The remeshes of the run (:func:`fem.remesh_scene.remesh_summary`)."""
+        from .remesh_scene import remesh_summary
+
+        return remesh_summary(self)
 
     def loads(self) -> dict:
         """Both readings (:data:`cutting.results.LOAD_READINGS`); rigid tool: clamp = contact."""
