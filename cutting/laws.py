@@ -30,7 +30,19 @@ Objective rate: Jaumann, integrated with the Hughes–Winget rotation
 ``R = (I − ½WΔt)⁻¹(I + ½WΔt)``, ``σ ← R σ Rᵀ`` — an exact rotation, so a rigidly spinning
 stressed body keeps its stress magnitude to round-off.
 
-Failed material (``failed_update``): only compressive pressure, the loss of cohesion of the report.
+Failed material (tearing parameter past T_crit; the loss of cohesion of the report): no tension,
+a compressive pressure ``p = −σm ≥ 0`` (``σm ← min(min(σm, 0) + K tr Δε, 0)``) and, with the
+material's friction coefficient μ_f > 0 (``failed_friction``), a frictional residual shear: the
+deviator is updated elastically (``s* = s + 2G Δe``, after the same Jaumann rotation) and returned
+radially to the cohesionless Drucker–Prager (Coulomb-like) cap::
+
+    √J2 ≤ τ_cap = min(μ_f p, σ_f(ε̄p)/√3),      p = max(−σm, 0)
+
+(the second bound: a failed point is never stronger in shear than the intact material at its
+ε̄p). The return's dissipated work density ``s:(s* − s)/(2G)`` [J/m³] is returned as plastic work.
+μ_f = 0 (``failed_update``) keeps only the pressure, as before, bit for bit. Source: the failed
+material as granular/frictional (cohesionless Mohr–Coulomb, e.g. Drucker & Prager 1952); the
+report states only the loss of cohesion.
 
 Material update (``material_update``): the whole sequence of one point and one increment, the
 same for both engines — Jaumann rotation, then the failed-point law for a failed point, else the
@@ -55,8 +67,9 @@ from numba import njit
 _TINY = 1.0e-300
 
 #: columns of the material table (one row per material, see :func:`material_row`)
-(M_RHO, M_LAM, M_G, M_K, M_C, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_MTEAR, M_TCRIT) = range(12)
-N_MAT_COLS = 12
+(M_RHO, M_LAM, M_G, M_K, M_C, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_MTEAR, M_TCRIT,
+ M_FFRIC) = range(13)
+N_MAT_COLS = 13
 
 
 def material_row(m, *, plastic: bool | None = None, density_scale: float = 1.0) -> np.ndarray:
@@ -64,7 +77,8 @@ def material_row(m, *, plastic: bool | None = None, density_scale: float = 1.0) 
 
     ``plastic`` (default: ``m.plastic``) False stores no flow law (the point stays elastic);
     ``density_scale`` multiplies ρ (mass scaling) and divides the wave speed c = √(M/ρ) by its
-    square root. T_crit is ∞ for a material without one (it never fails).
+    square root. T_crit is ∞ for a material without one (it never fails); ``M_FFRIC`` holds the
+    failed material's friction coefficient μ_f.
     """
     row = np.zeros(N_MAT_COLS)
     row[M_RHO] = m.density * density_scale
@@ -77,6 +91,7 @@ def material_row(m, *, plastic: bool | None = None, density_scale: float = 1.0) 
         row[M_PLASTIC] = 1.0
     row[M_MTEAR] = m.tearing_exponent
     row[M_TCRIT] = m.critical_tearing if m.critical_tearing is not None else math.inf
+    row[M_FFRIC] = m.failed_friction
     return row
 
 
@@ -154,6 +169,52 @@ def failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G):
     pm = min((sxx + syy + szz) / 3.0, 0.0) + (lam + 2.0 * G / 3.0) * (dexx + deyy)
     pm = min(pm, 0.0)
     return pm, pm, pm, 0.0
+
+
+@njit(cache=True)
+def failed_friction_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G, mu, tau_max):
+    """Stress of a failed point with a frictional residual shear (μ_f = ``mu`` > 0).
+
+    Pressure as :func:`failed_update`: ``σm ← min(min(σm, 0) + K tr Δε, 0)``, p = −σm. Deviator:
+    elastic trial ``s* = s + 2G Δe`` (the deviator of :func:`elastic_update`), returned radially
+    to ``√J2 ≤ τ_cap = min(μ_f p, τ_max)`` (``τ_max`` [Pa]: the intact shear flow stress
+    σ_f/√3); no tension, so at p = 0 no shear either.
+
+    Returns ``(σxx, σyy, σzz, σxy, Δw)`` with ``Δw = s:(s* − s)/(2G) = β(1 − β) J2*/G`` [J/m³] the
+    work dissipated by the return (β = τ_cap/√J2* ≤ 1), exact for this backward-Euler return.
+    """
+    pm = min((sxx + syy + szz) / 3.0, 0.0) + (lam + 2.0 * G / 3.0) * (dexx + deyy)
+    pm = min(pm, 0.0)
+    txx, tyy, tzz, txy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+    pt = (txx + tyy + tzz) / 3.0
+    dx = txx - pt
+    dy = tyy - pt
+    dz = tzz - pt
+    j2 = 0.5 * (dx * dx + dy * dy + dz * dz) + txy * txy
+    cap = min(mu * (-pm), tau_max)
+    rt = math.sqrt(j2)
+    if rt <= cap:
+        return pm + dx, pm + dy, pm + dz, txy, 0.0
+    b = cap / rt
+    return pm + b * dx, pm + b * dy, pm + b * dz, b * txy, b * (1.0 - b) * j2 / G
+
+
+@njit(cache=True)
+def failed_stress(sxx, syy, szz, sxy, dexx, deyy, dexy, eqps, mats, m):
+    """The failed-point law of row ``m``: :func:`failed_update` (pressure only) when its μ_f is
+    0, else :func:`failed_friction_update` with τ_max = σ_f(ε̄p)/√3 (∞ for a row without a flow
+    law). Returns ``(σxx, σyy, σzz, σxy, Δw)``, Δw the dissipated work density [J/m³]."""
+    lam = mats[m, M_LAM]
+    G = mats[m, M_G]
+    mu = mats[m, M_FFRIC]
+    if mu <= 0.0:
+        fxx, fyy, fzz, fxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+        return fxx, fyy, fzz, fxy, 0.0
+    tau_max = math.inf
+    if mats[m, M_PLASTIC] > 0.0:
+        tau_max = flow_stress(eqps, mats[m, M_SY], mats[m, M_A], mats[m, M_N],
+                              mats[m, M_EL]) / math.sqrt(3.0)
+    return failed_friction_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G, mu, tau_max)
 
 
 @njit(cache=True)
@@ -249,9 +310,11 @@ def elastic_energy_density(sxx, syy, szz, sxy, lam, G):
 
 
 @njit(cache=True)
-def fail_if_torn(sxx, syy, szz, sxy, T, mats, m):
+def fail_if_torn(sxx, syy, szz, sxy, T, mats, m, eqps=0.0):
     """The point fails now if ``T ≥ T_crit`` of row ``m``: loss of cohesion, its stress becomes
-    :func:`failed_update` of itself with no further strain (only compressive pressure remains).
+    :func:`failed_stress` of itself with no further strain (the compressive pressure remains;
+    with μ_f > 0 the deviator is capped at ``min(μ_f p, σ_f(ε̄p)/√3)``, not zeroed; ``eqps`` the
+    point's ε̄p for that bound).
 
     Returns ``(σxx, σyy, σzz, σxy, failed, Δe_release)``: the stress unchanged, False and 0 below
     T_crit; else the failed stress, True and the released elastic energy density
@@ -264,7 +327,7 @@ def fail_if_torn(sxx, syy, szz, sxy, T, mats, m):
     lam = mats[m, M_LAM]
     G = mats[m, M_G]
     e0 = elastic_energy_density(sxx, syy, szz, sxy, lam, G)
-    fxx, fyy, fzz, fxy = failed_update(sxx, syy, szz, sxy, 0.0, 0.0, 0.0, lam, G)
+    fxx, fyy, fzz, fxy, _ = failed_stress(sxx, syy, szz, sxy, 0.0, 0.0, 0.0, eqps, mats, m)
     return fxx, fyy, fzz, fxy, True, e0 - elastic_energy_density(fxx, fyy, fzz, fxy, lam, G)
 
 
@@ -280,15 +343,17 @@ def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, 
     (T ≥ T_crit fails the point).
 
     1. :func:`rotate_stress` (Jaumann, Hughes–Winget);
-    2. failed point: :func:`failed_update` (compressive pressure only); else plastic:
+    2. failed point: :func:`failed_stress` (compressive pressure, and the frictional residual
+       shear when μ_f > 0, its dissipation returned as Δw_p); else plastic:
        :func:`radial_return`; else :func:`elastic_update`;
     3. ``tearing``: T += :func:`tearing_increment` at the returned stress;
     4. ``failure``: :func:`fail_if_torn` — at T ≥ T_crit the point fails now: the stress
-       becomes ``failed_update`` of it with no further strain, and the elastic energy density
+       becomes ``failed_stress`` of it with no further strain, and the elastic energy density
        that this releases, ``e(σ) − e(σ_failed)`` (:func:`elastic_energy_density`), is returned.
 
     Returns ``(σxx, σyy, σzz, σxy, ε̄p, Δε̄p, Δw_p, T, failed, Δe_release)`` with Δw_p the
-    plastic work per volume of the increment [J/m³] and Δe_release the released energy [J/m³].
+    plastic work per volume of the increment [J/m³] (for a failed point: the frictional
+    dissipation of its shear return; Δε̄p = 0 there) and Δe_release the released energy [J/m³].
     """
     lam = mats[m, M_LAM]
     G = mats[m, M_G]
@@ -297,7 +362,8 @@ def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, 
     dwp = 0.0
     rel = 0.0
     if failed:
-        sxx, syy, szz, sxy = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
+        sxx, syy, szz, sxy, dwp = failed_stress(sxx, syy, szz, sxy, dexx, deyy, dexy, eqps,
+                                                mats, m)
     elif plastic and mats[m, M_PLASTIC] > 0.0:
         sxx, syy, szz, sxy, eqps, deq, dwp = radial_return(
             sxx, syy, szz, sxy, dexx, deyy, dexy, eqps, lam, G, mats[m, M_SY], mats[m, M_A],
@@ -305,7 +371,8 @@ def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, 
         if tearing:
             T += tearing_increment(sxx, syy, szz, sxy, deq, mats[m, M_MTEAR])
             if failure:
-                sxx, syy, szz, sxy, failed, rel = fail_if_torn(sxx, syy, szz, sxy, T, mats, m)
+                sxx, syy, szz, sxy, failed, rel = fail_if_torn(sxx, syy, szz, sxy, T, mats, m,
+                                                               eqps)
     else:
         sxx, syy, szz, sxy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
     return sxx, syy, szz, sxy, eqps, deq, dwp, T, failed, rel

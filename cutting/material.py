@@ -54,6 +54,9 @@ class Material:
     tearing_exponent: float = spec.number("tearing-parameter exponent m", 4.0, gt=0.0)
     critical_tearing: float | None = spec.number("critical tearing parameter T_crit", None,
                                                  gt=0.0)
+    failed_friction: float = spec.number(
+        "friction coefficient μ_f of failed material: its residual shear √J2 ≤ μ_f p "
+        "(cohesionless; 0 = pressure only)", 0.0, ge=0.0)
 
     def __post_init__(self):
         spec.check(self)

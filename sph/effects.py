@@ -82,7 +82,7 @@ def _tear(sim, dt):
     nl = sim.nl
     tearing_failure(sim.x, sim.h, sim.vol, sim.mass, sim.rho, sim.sig, nl.nbr, nl.nn, sim.deq,
                     sim.T, sim.failed, sim.tear_active, sim.mat_id, sim.mats, sim.other_w,
-                    sim.tear_smooth)
+                    sim.tear_smooth, sim.eqps)
 
 
 def _setup_failure(sim, p):

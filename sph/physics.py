@@ -14,10 +14,12 @@ when the effect is off), ``g̃ = C_i g``.
   kernel again (one kernel evaluation a pair and step instead of three).
 * :func:`update_stress` — continuity ``ρ̇ = −ρ tr L`` and the one material update of
   :mod:`cutting.laws` (:func:`~cutting.laws.material_update`: Jaumann rotation, Hooke / J2
-  radial return / the failed-point law, called, never copied): a failed particle keeps only a
-  compressive mean stress. Tearing is off there: the ``failure`` row's pass
-  (:mod:`sph.tearing`, after conservative smoothing) integrates T from the kernel-averaged
-  stress and fails particles through the same one-point law.
+  radial return / the failed-point law, called, never copied): a failed particle keeps a
+  compressive mean stress and, with the material's ``failed_friction`` μ_f > 0, a frictional
+  shear √J2 ≤ μ_f p (its dissipation is booked as plastic work in ``wp``). Tearing is off
+  there: the ``failure`` row's pass (:mod:`sph.tearing`, after conservative smoothing)
+  integrates T from the kernel-averaged stress and fails particles through the same one-point
+  law.
 * :func:`stress_matrix` — ``A = σ C`` and Monaghan's artificial stress tensor
   ``R_i = −ε σ'_i / ρ_i²`` on the tensile principal stresses (Monaghan 2000; Gray, Monaghan &
   Swift 2001).

@@ -75,11 +75,12 @@ def smoothed_stress(i, x, h, vol, sig, nbr, nn, failed):
 
 @njit(cache=True, parallel=True)
 def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, mat_id, mats,
-                    other_w, smooth):
+                    other_w, smooth, eqps=None):
     """T += tearing_increment(σ̄, Δε̄p) where active, then fail the particles with T ≥ T_crit
     (:func:`cutting.laws.fail_if_torn`); released elastic energy to ``other_w`` [J/m].
     ``smooth`` False: the particle's own stress instead of σ̄ (the ``stress = "particle"``
-    choice of the failure effect)."""
+    choice of the failure effect). ``eqps`` (None: 0) the particles' ε̄p, for the bound
+    σ_f(ε̄p)/√3 on a failed particle's frictional shear."""
     n = x.shape[0]
     for i in prange(n):
         if failed[i] != 0 or deq[i] <= 0.0:
@@ -98,8 +99,11 @@ def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, 
         if active is not None:
             if active[i] == 0:
                 continue
+        ep = 0.0
+        if eqps is not None:
+            ep = eqps[i]
         sxx, syy, szz, sxy, fi, rel = fail_if_torn(sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3],
-                                                   T[i], mats, mat_id[i])
+                                                   T[i], mats, mat_id[i], ep)
         if fi:
             failed[i] = 1
             sig[i, 0] = sxx

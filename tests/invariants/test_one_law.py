@@ -16,7 +16,8 @@ from cutting import laws
 from cutting.material import AL6061_T6
 
 SHARED = ("material_update", "radial_return", "rotate_stress", "strain_increment",
-          "tearing_increment", "elastic_update", "failed_update", "elastic_energy_density")
+          "tearing_increment", "elastic_update", "failed_update", "failed_stress",
+          "failed_friction_update", "fail_if_torn", "elastic_energy_density")
 #: what each engine must hold from cutting.laws (the rest reaches it through material_update)
 MUST = {"material_update", "strain_increment", "elastic_energy_density"}
 
