@@ -74,7 +74,8 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
     _e("plasticity", "J2 plasticity, power-law hardening with Lüders strain (radial return)",
        sph={}, fem={}),
     _e("failure", "tearing-parameter failure: at T >= T_crit the material keeps only "
-                  "compressive pressure",
+                  "compressive pressure (and a frictional shear sqrt(J2) <= mu_f p with "
+                  "material.failed_friction mu_f > 0)",
        sph={"stress": Param(None, "the stress the criterion reads: 'kernel_average' (Shepard "
                             "mean over same-body neighbours: blind to the particle pressure "
                             "noise) or 'particle' (the particle's own); not given: "

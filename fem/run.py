@@ -23,9 +23,10 @@ workpiece (so the sharp tip cannot slip between workpiece nodes); both follow el
 
 Effects (``scene.effects_for("fem")``, handed to the model, which derives what it runs from
 its effect table :mod:`fem.effects`): ``plasticity``, ``failure`` (tearing parameter; a failed
-point keeps only compressive pressure), ``element_deletion`` (criterion ε̄p or T; critical
-value 1.0 for ε̄p and the material's ``critical_tearing`` for T unless the scene gives
-``critical``) — both only in the cells of the separation model's locus
+point keeps compressive pressure, and a frictional shear √J2 ≤ μ_f p with the material's
+``failed_friction`` μ_f > 0: :func:`cutting.laws.failed_stress`), ``element_deletion``
+(criterion ε̄p or T; critical value 1.0 for ε̄p and the material's ``critical_tearing`` for T
+unless the scene gives ``critical``) — both only in the cells of the separation model's locus
 (:mod:`cutting.separation`: every cell for ``material``, the parting row for ``cut_line``;
 ``none`` is refused) — ``friction`` (μ of ``[process]``), ``elastic_tool``, ``artificial_viscosity``
 (bulk viscosity), ``mass_scaling`` (density × factor). No ``hourglass_control``: the B-bar Q1
