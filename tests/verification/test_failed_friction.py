@@ -154,3 +154,27 @@ def test_energy_balance_of_the_frictional_return_converges():
     e1, e4 = _balance_error(1000), _balance_error(4000)
     assert e4 <= 0.3 * e1
     assert e4 < 1e-3
+
+
+def test_failed_friction_is_read_from_the_scene_and_validated(tmp_path):
+    """``material.failed_friction`` is a scene key (default 0, the pressure-only law) and the
+    material table carries it; a negative value is one clear error naming the key, and the CLI
+    exits with status 2 and no traceback."""
+    import subprocess
+    import sys
+
+    from cutting import scene as sc
+    from cutting.errors import SceneError
+
+    assert sc.load("baseline").material.failed_friction == 0.0
+    s = sc.load("baseline", ["material.failed_friction=0.5"])
+    assert laws.material_row(s.material)[laws.M_FFRIC] == 0.5
+    p = tmp_path / "s.toml"
+    p.write_text('base = "baseline"\nname = "s"\n[material]\nfailed_friction = -0.1\n')
+    with pytest.raises(SceneError) as e:
+        sc.load(p)
+    assert "failed_friction" in str(e.value)
+    r = subprocess.run([sys.executable, "-m", "studies.cli", "run", str(p), "--method", "sph",
+                        "--resolution", "2", "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "failed_friction" in r.stderr and "Traceback" not in r.stderr
