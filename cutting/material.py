@@ -15,6 +15,10 @@ Built-ins (SI; sources in :data:`SOURCES`):
     primary zone (integrand (2/3)^4 ≈ 0.198) this allows ε̄p ≈ 2.4 before separation, in line
     with chip strains of 2–3 at these rake angles. The report gives no value.
 
+    Failed-material friction ``failed_friction`` μ_f = 0 (pressure only, the report's loss of
+    cohesion); μ_f > 0 gives failed points the shear √J2 ≤ min(μ_f p, σ_f/√3) of
+    :func:`cutting.laws.failed_stress` — off by default (evidence: ``notes/failed_law.md``).
+
 ``tool-steel``
     E = 30e6 psi, ν = 0.3 (SAND97-1961), ρ = 7850 kg/m³ (carbon/tool steel typical); elastic.
 """
@@ -158,6 +162,8 @@ SOURCES = {
         "tearing_exponent": "Stone, Wellman & Krieg, SAND90-0153 (m = 4)",
         "critical_tearing": "cutbench choice: Johnson–Cook 1985 6061-T6 fracture strain at "
                             "triaxiality 1/3 (0.47), where the tearing integrand is 1",
+        "failed_friction": "cutbench choice: 0, the report's loss of cohesion (pressure only); "
+                           "see notes/failed_law.md for μ_f = 0.5 and 1",
     },
     "tool-steel": {
         "youngs_modulus, poisson_ratio": "SAND97-1961 (E = 30e6 psi, ν = 0.3)",
