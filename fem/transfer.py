@@ -18,8 +18,19 @@ old function evaluated there):
   new quadrature space). Exact for a field linear (bilinear) in each old cell, so a constant
   stress and a linear ε̄p transfer to round-off. Between cells the projected field jumps,
   and extrapolation to a cell's corners (weights 1.866, −0.5, −0.5, 0.134 of the four point
-  values) can overshoot the largest point value of the cell by up to 1.0 × the spread of its
-  point values (peak ε̄p, see ``tests/fem/test_transfer.py``).
+  values) would overshoot the largest point value of the cell by up to 1.0 × the spread of its
+  point values (peak ε̄p, see ``tests/fem/test_transfer.py``). Hence the **limiter**
+  (``limit=True``, the default): each transferred point component is clamped to
+  ``[min, max]`` of the old Gauss values of the *patch* of the old cell it was evaluated in
+  (the cell and every old cell of ``old_cells`` sharing a vertex with it; :func:`_patch_range`).
+  The transfer creates no new extremum (a one-point peak of 1 in zeros stays in [0, 1]; the
+  failed flag and locus indicators stay in [0, 1]), a constant stays exact, and a linear field
+  stays exact wherever its value lies in its patch's range — everywhere in the interior
+  (a cell lies inside the hull of its patch's Gauss points); only points near the body's
+  boundary, outside the outer row of Gauss points, are clipped. The patch rather than the
+  cell alone: clamping to the cell's own four values would also clip a linear field at every
+  cell's corners (outside its Gauss square) in the interior, i.e. flatten smooth gradients
+  at every transfer; the patch bound stops only values no old point near by holds.
 
 The source is a submesh of the old mesh restricted to the cells given (one body's live cells),
 so no new point takes a value from another body (the tool) or a dead cell. Every pass carries
@@ -86,7 +97,7 @@ def _extrapolation():
 
 
 def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None, *,
-             padding: float = 1e-10):
+             padding: float = 1e-10, limit: bool = True):
     """Nodal and quadrature-point fields of ``old_mesh`` (restricted to ``old_cells``) on
     ``new_mesh`` (restricted to ``new_cells``, default all).
 
@@ -97,7 +108,8 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None, *,
     no old cell of ``old_cells`` (the extra component of ones, module doc); a point
     within ``padding`` [m] of an old cell takes the value of the nearest old cell there
     (its bilinear map extrapolated: exact for a linear field), the margin a re-sampled
-    boundary needs (:mod:`fem.resample`).
+    boundary needs (:mod:`fem.resample`). ``limit``: clamp the point values to the range of
+    the old patch (module doc); False gives the unlimited DG-Q1 evaluation.
     """
     old_cells = np.asarray(old_cells, dtype=np.int32)
     sub, cell_map, _, node_map = dmesh.create_submesh(old_mesh, 2, old_cells)
@@ -122,23 +134,50 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None, *,
     mine = np.unique(np.asarray(new_mesh.geometry.dofmaps[0])[new_cells])
 
     # point pass: DG Q1 through the Gauss values (L2 projection, module doc) → new points
+    # with the limiter one more component, constant per old cell: the cell's index, which the
+    # same evaluation hands to each new point from its host cell (rounded: exact integers),
+    # so the point is clamped to its host's patch range exactly as computed here
     m = points.shape[2]
-    W0 = fem.functionspace(sub, ("DG", 1, (m + 1,)))
-    Q1 = _point_space(new_mesh, m + 1)
+    mw = m + 1 + (1 if limit else 0)
+    W0 = fem.functionspace(sub, ("DG", 1, (mw,)))
+    Q1 = _point_space(new_mesh, mw)
     g0, g1 = fem.Function(W0), fem.Function(Q1)
-    vals = np.concatenate([points[parent], np.ones(points[parent].shape[:2] + (1,))], axis=2)
-    corner = np.einsum("kq,cqj->ckj", _extrapolation(), vals)  # (nsub, 4, m+1)
+    pp = points[parent]
+    extra = [np.ones(pp.shape[:2] + (1,))]
+    if limit:
+        extra.append(np.broadcast_to(sub_cells.astype(float)[:, None, None], pp.shape[:2] + (1,)))
+    vals = np.concatenate([pp] + extra, axis=2)
+    corner = np.einsum("kq,cqj->ckj", _extrapolation(), vals)  # (nsub, 4, mw)
     dofs = np.asarray(W0.dofmap.list)
-    g0.x.array.reshape(-1, m + 1)[dofs.ravel()] = corner.reshape(-1, m + 1)
+    g0.x.array.reshape(-1, mw)[dofs.ravel()] = corner.reshape(-1, mw)
     _interpolate(g1, g0, new_cells, padding)
     qdm = np.asarray(Q1.dofmap.list)  # (nc_new, nq) point dofs of each cell
-    out_points = g1.x.array.reshape(-1, m + 1)[qdm[new_cells]]
+    out_points = g1.x.array.reshape(-1, mw)[qdm[new_cells]]
+    if limit:
+        host = np.clip(np.rint(out_points[..., m + 1]), 0, len(sub_cells) - 1).astype(np.int64)
+        lo, hi = _patch_range(np.asarray(old_mesh.geometry.dofmaps[0])[parent], pp)
+        out_points[..., :m] = np.clip(out_points[..., :m], lo[host], hi[host])
     lost_n = np.abs(out_nodal[mine, -1] - 1.0).max()
-    lost_q = np.abs(out_points[..., -1] - 1.0).max()
+    lost_q = np.abs(out_points[..., m] - 1.0).max()
     if not (lost_n < 1e-8 and lost_q < 1e-8):
         raise RuntimeError(f"transfer: new points outside the old cells (ones component off "
                            f"by {max(lost_n, lost_q):.3g})")
     return out_nodal[:, :k], out_points[..., :m]
+
+
+def _patch_range(cell_nodes, vals):
+    """(lo, hi) (nc, m): per cell, the min / max of ``vals`` (nc, nq, m) over the Gauss points
+    of the cell and of every cell of the list sharing a node with it (``cell_nodes`` (nc, 4)
+    geometry nodes)."""
+    cmin, cmax = vals.min(axis=1), vals.max(axis=1)  # (nc, m)
+    nodes, inv = np.unique(cell_nodes, return_inverse=True)
+    inv = inv.reshape(cell_nodes.shape)
+    nmin = np.full((len(nodes), vals.shape[2]), np.inf)
+    nmax = np.full((len(nodes), vals.shape[2]), -np.inf)
+    for k in range(cell_nodes.shape[1]):
+        np.minimum.at(nmin, inv[:, k], cmin)
+        np.maximum.at(nmax, inv[:, k], cmax)
+    return nmin[inv].min(axis=1), nmax[inv].max(axis=1)
 
 
 def _interpolate(f_new, f_old, new_cells, padding):

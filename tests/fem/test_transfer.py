@@ -58,17 +58,74 @@ def test_linear_field_and_constant_stress_transfer_exactly():
     Gauss points, a constant stress and a linear ε̄p (:func:`_point_fields`) on the 7×5 mesh,
     transferred to the 9×11 mesh: both are in the spaces the transfer interpolates in
     (bilinear per old cell), so the new values equal the fields at the new nodes / points to
-    round-off, 1e-12 relative."""
+    round-off, 1e-12 relative — the nodal field and the constants everywhere; the linear ε̄p
+    (with the limiter, :mod:`fem.transfer`) at every new point farther than one old spacing
+    (0.2 mm) from the block's boundary, where the value lies inside its old patch's range.
+    Nearer the boundary a new point can lie outside the outer row of old Gauss points (0.21
+    of an old spacing in), where the linear value is beyond every old value: the limiter
+    clips it, so there the check is only that the value stays within the old values' range
+    and within the field's change over one old spacing (130 × 0.2e-3) of the exact one. The
+    unlimited transfer (``limit=False``) is exact at every point, the boundary included."""
     from fem import transfer as TR
 
     a, b = _meshes()
-    nodal, pts = TR.transfer(a, np.arange(_nc(a)), b, _linear_nodal(a.geometry.x),
-                             _point_fields(_points(a)))
+    pa = _point_fields(_points(a))
+    nodal, pts = TR.transfer(a, np.arange(_nc(a)), b, _linear_nodal(a.geometry.x), pa)
     ref_n = _linear_nodal(b.geometry.x)
-    ref_p = _point_fields(_points(b))
+    X = _points(b)
+    ref_p = _point_fields(X)
     assert np.abs(nodal - ref_n).max() <= 1e-12 * np.abs(ref_n).max()
+    inner = (np.minimum(X, H - X) > 0.2 * H).all(axis=2)
+    assert inner.sum() > 0.3 * inner.size
     for j in range(6):
-        assert np.abs(pts[..., j] - ref_p[..., j]).max() <= 1e-12 * np.abs(ref_p[..., j]).max()
+        tol = 1e-12 * np.abs(ref_p[..., j]).max()
+        assert np.abs(pts[..., j] - ref_p[..., j])[inner].max() <= tol
+        if j != 4:
+            assert np.abs(pts[..., j] - ref_p[..., j]).max() <= tol
+    e = pts[..., 4]
+    assert pa[..., 4].min() <= e.min() and e.max() <= pa[..., 4].max()
+    assert np.abs(e - ref_p[..., 4]).max() <= 130.0 * 0.2 * H
+    _, raw = TR.transfer(a, np.arange(_nc(a)), b, _linear_nodal(a.geometry.x), pa, limit=False)
+    assert np.abs(raw - ref_p).max(axis=(0, 1))[4] <= 1e-12 * np.abs(ref_p[..., 4]).max()
+
+
+def test_limiter_keeps_a_one_point_peak_and_indicators_in_range():
+    """Exact problem: on the 7×5 mesh, a field 1 at ONE Gauss point (cell 17, point 0) and 0 at
+    every other, and the 0/1 indicators of a random failed flag and locus (seed 4), transferred
+    to the 9×11 mesh. The DG-Q1 evaluation alone reaches up to 1.866 (the corner weight) and
+    down to −0.5 near that point; with the limiter every new value lies in [0, 1] for every
+    field (no new extremum), and a constant 7.5 stays 7.5 exactly. The unlimited transfer is
+    checked to overshoot here (max > 1), so the test exercises the clamp."""
+    from fem import transfer as TR
+
+    a, b = _meshes()
+    rng = np.random.default_rng(4)
+    pa = np.zeros((_nc(a), 4, 4))
+    pa[17, 0, 0] = 1.0
+    pa[..., 1:3] = rng.integers(0, 2, size=(_nc(a), 4, 2))
+    pa[..., 3] = 7.5
+    nodal = np.zeros((a.geometry.x.shape[0], 1))
+    _, lim = TR.transfer(a, np.arange(_nc(a)), b, nodal, pa)
+    _, raw = TR.transfer(a, np.arange(_nc(a)), b, nodal, pa, limit=False)
+    assert raw[..., 0].max() > 1.0 + 1e-3 or raw[..., 0].min() < -1e-3
+    assert raw[..., 1:3].max() > 1.0 + 1e-3 and raw[..., 1:3].min() < -1e-3
+    assert lim[..., :3].min() >= 0.0 and lim[..., :3].max() <= 1.0
+    assert lim[..., 0].max() > 0.0  # the peak is carried, not erased
+    assert np.all(lim[..., 3] == 7.5)
+
+
+def test_limiter_patch_range_closed_form():
+    """Exact problem: three cells in a row, nodes (0,1,5,4), (1,2,6,5), (2,3,7,6); Gauss values
+    cell 0: (1, 2, 3, 4), cell 1: (0, 0, 0, 0), cell 2: (−5, 9, 0, 0). Each cell's patch is
+    itself and the cells sharing a node: cell 0 ∪ 1 → [0, 4]; cell 1 ∪ 0 ∪ 2 → [−5, 9];
+    cell 2 ∪ 1 → [−5, 9]."""
+    from fem.transfer import _patch_range
+
+    cells = np.array([[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6]])
+    v = np.array([[1, 2, 3, 4], [0, 0, 0, 0], [-5, 9, 0, 0]], dtype=float)[..., None]
+    lo, hi = _patch_range(cells, v)
+    assert np.array_equal(lo[:, 0], [0.0, -5.0, -5.0])
+    assert np.array_equal(hi[:, 0], [4.0, 9.0, 9.0])
 
 
 def test_rigid_motion_leaves_fields_unchanged():
@@ -196,7 +253,8 @@ def test_plastic_block_transfer_changes_are_reported_and_bounded(plastic_transfe
       bilinear function through the four Gauss values; its maximum over the cell is a corner
       value, ``Σ c_k f_k`` with the 2-D extrapolation weights (1.866, −0.5, −0.5, 0.134), so
       it exceeds the cell's largest point value by at most 1.0 × the cell's spread: new peak
-      ≤ max over cells of (max + spread) — rigorous, checked;
+      ≤ max over cells of (max + spread) — rigorous, checked; with the limiter (default) no
+      new value exceeds the old patch's largest, so the new peak ≤ the old peak, checked;
     - stored energy and the platen resultant: the transfer is exact for a stress linear in
       each old cell, so its error is of the order of the stress's departure from that, at
       most its variation within the cells, η (:func:`stress_variation`; O(h): 2.7 % at
@@ -214,6 +272,7 @@ def test_plastic_block_transfer_changes_are_reported_and_bounded(plastic_transfe
     r = plastic_transfers
     for n in (8, 16):
         assert r[n]["peak"] <= r[n]["bound"]
+        assert r[n]["eqps"] <= 1e-12  # the limiter: the new peak ≤ the old peak
         assert abs(r[n]["energy"]) <= 0.2 * r[n]["eta"]
         assert abs(r[n]["force"]) <= 0.2 * r[n]["eta"]
         assert abs(r[n]["mass"]) < 1e-12
