@@ -30,7 +30,10 @@ old function evaluated there):
   boundary, outside the outer row of Gauss points, are clipped. The patch rather than the
   cell alone: clamping to the cell's own four values would also clip a linear field at every
   cell's corners (outside its Gauss square) in the interior, i.e. flatten smooth gradients
-  at every transfer; the patch bound stops only values no old point near by holds.
+  at every transfer; the patch bound stops only values no old point near by holds. Each new
+  point finds its host cell through one more component carried by the same evaluation (the
+  old cell's index, constant per cell), so the bounds are the exact old values; the index is
+  process-local, so the limiter is serial (as FE-remesh is, :mod:`fem.run`).
 
 The source is a submesh of the old mesh restricted to the cells given (one body's live cells),
 so no new point takes a value from another body (the tool) or a dead cell. Every pass carries
@@ -154,6 +157,9 @@ def transfer(old_mesh, old_cells, new_mesh, nodal, points, new_cells=None, *,
     qdm = np.asarray(Q1.dofmap.list)  # (nc_new, nq) point dofs of each cell
     out_points = g1.x.array.reshape(-1, mw)[qdm[new_cells]]
     if limit:
+        if old_mesh.comm.size > 1:  # the host index is a process-local cell number
+            raise NotImplementedError("transfer: the limiter is serial (FE-remesh runs serially "
+                                      "only, fem.run); pass limit=False under MPI")
         host = np.clip(np.rint(out_points[..., m + 1]), 0, len(sub_cells) - 1).astype(np.int64)
         lo, hi = _patch_range(np.asarray(old_mesh.geometry.dofmaps[0])[parent], pp)
         out_points[..., :m] = np.clip(out_points[..., :m], lo[host], hi[host])
