@@ -127,6 +127,8 @@ def integrated_autocorr_time(f, *, c: float = 5.0) -> tuple[float, bool]:
     if n < 8:
         return 1.0, False
     rho = autocorrelation(f)
+    if rho[0] == 0.0:  # a constant series: no fluctuation to correlate, one value's worth
+        return 1.0, True
     taus = 2.0 * np.cumsum(rho) - 1.0  # taus[M] = 1 + 2 Σ_{k=1}^{M} ρ(k)
     lim = max(n // 4, 1)
     ok = np.arange(lim) >= c * taus[:lim]
@@ -143,7 +145,7 @@ def acf_se(f) -> tuple[float | None, float, bool]:
     if len(f) < 8:
         return None, 1.0, False
     tau, conv = integrated_autocorr_time(f)
-    return float(np.std(f) * np.sqrt(max(tau, 1e-12) / len(f))), tau, conv
+    return float(np.std(f) * np.sqrt(tau / len(f))), tau, conv
 
 
 def steady_state(t, signals: dict, *, primary: str = "Fc", tol: float = 0.02,

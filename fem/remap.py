@@ -146,13 +146,6 @@ def _masses(xo, co, rho, xn, cn, out, cov):
         cov[j] = a
 
 
-def quad_areas(x, cells) -> np.ndarray:
-    """(nc,) [m²]: the areas of the quads ``cells`` (nc, 4) (dolfinx order) on ``x``."""
-    p = np.asarray(x)[np.asarray(cells)[:, _RING], :2]
-    q = np.roll(p, -1, axis=1)
-    return 0.5 * np.abs(np.sum(p[..., 0] * q[..., 1] - q[..., 0] * p[..., 1], axis=1))
-
-
 def overlap_masses(x_old, cells_old, rho_old, x_new, cells_new, *, covered=False):
     """(nc_new,) [kg/m]: ``Σ_i ρ_i |A_i ∩ B_j|`` for each new cell ``B_j`` (module doc);
     ``x_*`` node coordinates (n, ≥2), ``cells_*`` (nc, 4) in dolfinx order, ``rho_old``

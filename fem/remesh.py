@@ -47,6 +47,7 @@ from numba import njit
 
 from . import contact as C
 from .mesh import TOOL, MeshBundle
+from .resample import polygon_area
 
 #: further gmsh options of the remesh (name: value)
 GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blossom then
@@ -160,12 +161,6 @@ def boundary_loops(x, cells, sign0) -> list[np.ndarray]:
     areas = [abs(polygon_area(x[lp, :2])) for lp in loops]
     order = np.argsort(areas)[::-1]
     return [loops[k] for k in order]
-
-
-def polygon_area(p) -> float:
-    """Signed (shoelace) area of the closed polygon ``p`` (n, 2), > 0 counter-clockwise."""
-    q = np.roll(p, -1, axis=0)
-    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
 
 
 def size_field(scene):

@@ -64,7 +64,8 @@ class LoopReport:
     deviation: float
 
 
-def _area(p) -> float:
+def polygon_area(p) -> float:
+    """Signed (shoelace) area of the closed polygon ``p`` (n, 2), > 0 counter-clockwise."""
     q = np.roll(p, -1, axis=0)
     return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
 
@@ -129,7 +130,7 @@ def _restore_area(run, new, gain: float = 0.0):
     ends = run[[0, -1]]
 
     def lens(q):  # signed area between the old polyline and the new one
-        return _area(np.vstack([run, q[::-1], ends[:1]])[:-1]) if len(q) else 0.0
+        return polygon_area(np.vstack([run, q[::-1], ends[:1]])[:-1]) if len(q) else 0.0
 
     full = np.vstack([ends[:1], new, ends[1:]])
     t = full[2:] - full[:-2]  # central tangents at the interior points
@@ -218,7 +219,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
         s_in = np.concatenate([sv[(sv > sa + eps) & (sv < sb - eps)],
                                sv[(sv + total > sa + eps) & (sv + total < sb - eps)] + total])
         if chamfer:  # the cut-off corner: one chord, no points on it
-            caps.append((len(runs), _area(np.vstack([pa, _point_at(s, pts, s_in % total), pb]))))
+            caps.append((len(runs), polygon_area(np.vstack([pa, _point_at(s, pts, s_in % total), pb]))))
             runs.append((pa, src_a, None, None, 1))
             continue
         run = np.vstack([pa, _point_at(s, pts, s_in % total), pb])
@@ -252,7 +253,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     src = np.array(out_src, dtype=np.int64)
     src = np.where(src >= 0, orig[np.maximum(src, 0)], -1)  # indices into the given loop
     cut = int(sharp.sum())
-    return q, src, LoopReport(len(p0), len(q), cut, _area(p0), _area(q), dev)
+    return q, src, LoopReport(len(p0), len(q), cut, polygon_area(p0), polygon_area(q), dev)
 
 
 def _pairs(q, other=None):

@@ -118,7 +118,7 @@ def pair_label(case) -> str:
     if erosion(case):
         return "FE element death everywhere (erosion)"
     sep = case.scene.separation_for(case.method).describe()
-    if case.method == "fem" and "remeshing" in case.scene.effects_for("fem"):
+    if method_key(case) == "fem-remesh":
         return f"FE-remesh separation {sep}"
     return f"{'SPH' if case.method == 'sph' else 'FE'} separation {sep}"
 

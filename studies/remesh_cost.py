@@ -35,7 +35,7 @@ from studies import plots
 from studies import remesh_timing as rt
 from studies.base import Study, level_scene
 from studies.fig7 import KEYS, SCENES, key_scene
-from studies.remesh_verdict import events_table, verdict
+from studies.remesh_verdict import _pct, events_table, verdict
 from studies.runner import Case
 
 FREQ_RESOLUTION = {"quick": 6, "standard": 10, "full": 16}
@@ -82,10 +82,6 @@ def freq_summary(summary: dict) -> dict:
 
 def _ms(s, key="median"):
     return None if not s else 1e3 * s[key]
-
-
-def _pct(a, b):
-    return None if a is None or b in (None, 0) else 100.0 * (a - b) / abs(b)
 
 
 class RemeshCost(Study):

@@ -28,7 +28,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import statistics
 import time
 from pathlib import Path
 
@@ -46,6 +45,13 @@ LEVELS = {"quick": {"resolutions": (4, 6, 9), "repeats": 5, "window": 200, "step
           "full": {"resolutions": (8, 12, 18, 27), "repeats": 5, "window": 200,
                    "step_samples": 300, "eqps_level": 0.5, "max_steps": 2_000_000}}
 
+
+
+def spread_or_empty(xs) -> dict:
+    """:func:`studies.interleave.spread` of ``xs`` ({} when empty)."""
+    from studies.interleave import spread
+
+    return spread(list(xs)) or {}
 
 def eqps_measures(eqps, dv, level: float) -> dict:
     """Measures of the ε̄p field (points ``eqps`` (nc, nq), point areas ``dv`` (nc, nq) [m² per
@@ -78,15 +84,6 @@ def force_jump(before, after_new, after_old) -> dict:
             "noise": float(b[-w:].mean() - b[-2 * w:-w].mean()), "mean_before": float(b[-w:].mean()),
             "mean_new": float(new[:w].mean()), "mean_old": float(old[:w].mean()),
             "window": int(w)}
-
-
-def _spread(xs) -> dict:
-    xs = sorted(float(x) for x in xs)
-    if not xs:
-        return {}
-    q = statistics.quantiles(xs, n=4) if len(xs) > 1 else [xs[0]] * 3
-    return {"median": statistics.median(xs), "q1": q[0], "q3": q[2], "min": xs[0],
-            "max": xs[-1], "n": len(xs)}
 
 
 def _eqps_of(model, level):
@@ -150,7 +147,7 @@ def measure(scene, *, repeats: int, window: int, step_samples: int, eqps_level: 
            "threads": threads, "steps_to_trigger": eng.steps, "time_to_trigger_s": eng.t,
            "travel_to_trigger_t0": eng.t * scene.process.cutting_speed / scene.t0,
            "advance_s": time.perf_counter() - w0, "quality_before": q,
-           "step_wall_s": _spread(wall), "step_cpu_s": _spread(cpu)}
+           "step_wall_s": spread_or_empty(wall), "step_cpu_s": spread_or_empty(cpu)}
     if status is not None or not due:
         return {**out, "status": status or f"no trigger in {max_steps} steps"}
     m_old, info_old, x_old = eng.model, eng.info, eng.x_initial
@@ -175,10 +172,10 @@ def measure(scene, *, repeats: int, window: int, step_samples: int, eqps_level: 
     timed = calls[1:] if len(calls) > 1 else calls  # the first call also warms caches up
     return {**out, "status": "ok", "quality_after": q_new, "cells_old": rep.cells_old,
             "cells_new": rep.cells_new, "calls": calls,
-            "wall_s": _spread(c["wall_s"] for c in timed),
-            "gmsh_s": _spread(c["gmsh_s"] for c in timed),
-            "transfer_s": _spread(c["transfer_s"] for c in timed),
-            "cpu_s": _spread(c["cpu_s"] for c in timed), "first_call_s": calls[0]["wall_s"],
+            "wall_s": spread_or_empty(c["wall_s"] for c in timed),
+            "gmsh_s": spread_or_empty(c["gmsh_s"] for c in timed),
+            "transfer_s": spread_or_empty(c["transfer_s"] for c in timed),
+            "cpu_s": spread_or_empty(c["cpu_s"] for c in timed), "first_call_s": calls[0]["wall_s"],
             "transfer": rep.as_dict(), "external_work": w_ext,
             "eqps_old": eq_old, "eqps_new": eq_new, "eqps_level": eqps_level,
             "Fc": force_jump(fc, fc_new, fc_old), "Ft": force_jump(ft, ft_new, ft_old),

@@ -108,7 +108,9 @@ def test_first_1000_steps_of_baseline(tmp_path):
     _check_partition(p)
     assert len(s["dt"]) == 1001
     worst = _compare(s, p)
-    assert worst["external_work"] >= 0.0 and "kinetic" in worst
+    # _compare asserted the rule; these terms had a non-zero serial scale, so they were compared
+    # (a term that is 0 on both is only checked for equality)
+    assert {"kinetic", "external_work", "elastic"} <= set(worst), sorted(worst)
 
 
 @needs_mpi

@@ -81,9 +81,12 @@ def test_record_shorter_than_its_correlation_is_flagged():
 
 
 def test_short_or_constant_series():
-    """A constant series has ρ ≡ 0 (τ = 1 −, with ρ(0) = 0, the window rule passes at M = 0);
-    too few values give None / not converged."""
+    """A constant series has ρ ≡ 0 and τ = 1 (converged: no fluctuation to correlate; before the
+    guard, ρ(0) = 0 gave τ = −1 reported as converged), so σ√(τ/n) = 0; too few values give
+    None / not converged."""
     assert not np.any(autocorrelation(np.ones(100)))
+    assert integrated_autocorr_time(np.ones(100)) == (1.0, True)
+    assert acf_se(np.ones(100)) == (0.0, 1.0, True)
     assert acf_se([1.0, 2.0, 3.0])[0] is None
     assert integrated_autocorr_time([1.0, 2.0])[1] is False
 
