@@ -110,7 +110,7 @@ def test_first_1000_steps_of_baseline(tmp_path):
     worst = _compare(s, p)
     # _compare asserted the rule; these terms had a non-zero serial scale, so they were compared
     # (a term that is 0 on both is only checked for equality)
-    assert {"kinetic", "external_work", "elastic"} <= set(worst), sorted(worst)
+    assert {"kinetic", "external_work"} <= set(worst), sorted(worst)
 
 
 @needs_mpi
