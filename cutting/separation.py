@@ -87,6 +87,11 @@ def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -
                          "cannot part without deleting cells or remeshing): use 'material' or "
                          "'cut_line'", key=f"{key}.model", file=file)
     on = [c for c in CRITERIA if c in effects]
+    parting = (effects.get("failure") or {}).get("parting")
+    if parting == "pairs" and m.locus != "cut_line":
+        raise SceneError(f"the failure effect's parting = 'pairs' opens a crack along the cut "
+                         f"line, but the separation model is {sep.model!r}: choose 'cut_line' "
+                         "or parting = 'points'", key=f"{key}.model", file=file)
     if m.locus == "nowhere" and on:
         raise SceneError(f"'none' is kinematic separation, but the {method} method has the "
                          f"failure criterion {', '.join(on)} switched on: switch it off "

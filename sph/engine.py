@@ -136,6 +136,8 @@ class Simulation(ChosenThreads):
         self.av, self.mu, self.cs_coef, self.as_eps, self.as_n = None, None, 0.0, 0.0, 1.0
         self.mass_factor = 1.0
         self.tear_smooth, self.tear_stress = True, None
+        self.parting, self.pair_parting = None, False
+        self.parting_zone = 0.0
         TABLE.allocate(self.table, self, {"n": n})
         self.table.setup(self, self.effects)
         f = self.mass_factor
@@ -187,8 +189,11 @@ class Simulation(ChosenThreads):
         at t = 0, no stress increment and no smoothing)."""
         nl = self.nl
         np.divide(self.mass, self.rho, out=self.vol)
+        pp = self.pair_parting  # a crack along the cut line (sph.tearing): its open pairs
+        pcn = self.pcn if pp else None
         ph.velocity_gradient(self.x, self.v, self.vol, self.h, nl.nbr, nl.nn, self.L, self.C,
-                             self.S, nl.pj, nl.pn, nl.pF, nl.pW, self._ks)
+                             self.S, nl.pj, nl.pn, nl.pF, nl.pW, self._ks,
+                             self.side if pp else None, self.parted if pp else None, pcn)
         ph.update_stress(self.L, 0.0 if first else dt, self.rho, self.mass, self.sig,
                          self.mat_id, self.mats, self.eqps, self.wp, self.failed, self.deq,
                          self._dsig)
@@ -198,7 +203,8 @@ class Simulation(ChosenThreads):
         ph.stress_matrix(self.sig, self.rho, self.C, self.A, self.R, self.as_eps)
         ph.internal_force(self.x, self.v, self.vol, self.mass, self.rho, self.h, self.c0,
                           self.A, nl.pj, nl.pn, nl.pF, nl.pW, self.force, self.av, self.visc_w, self.R,
-                          self.as_n, 1.0 / self.h_over_dx, self.other_w, dt)
+                          self.as_n, 1.0 / self.h_over_dx, self.other_w, dt, pcn,
+                          np.maximum(-self.sig[:, :3].mean(1), 0.0) if pp else None)
         dtc = 0.0 if first else dt  # work and slip of the step: none before the first
         for phase in ("contact", "forces"):
             for hook in self._hooks[phase]:

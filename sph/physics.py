@@ -81,7 +81,8 @@ def elastic_energy(sig, mat_id, mats, vol):
 
 
 @njit(cache=True, parallel=True)
-def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks):
+def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=None,
+                      parted=None, pcn=None):
     """Velocity gradient L (n, 4) = (Lxx, Lxy, Lyx, Lyy); optional correction C (n, 4) and
     Shepard sums S (n,) (None when their effect is off).
 
@@ -91,34 +92,55 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks):
     ``pW`` (None when no pass reads it) their ``W(r, h_ij)`` — the very values the later passes
     computed themselves before, so their sums are bit for bit the same. ``ks`` (n, 2): each
     particle's kernel normalisations ``(σ/h⁴, σ/h²)`` (:func:`kernel_scales`), used for the
-    pairs of equal h (then ``h_ij = h_i`` exactly): two divisions a pair fewer, same bits."""
+    pairs of equal h (then ``h_ij = h_i`` exactly): two divisions a pair fewer, same bits.
+
+    Parted pairs (the ``failure`` effect's ``parting = "pairs"``, :mod:`sph.tearing`; None
+    otherwise): ``side`` (n,) int8 the side of the cut line a particle started on (+1 / −1, 0
+    off the workpiece), ``parted`` (n,) uint8 the torn locus particles; a pair with
+    ``side_i ≠ side_j`` and ``parted_i or parted_j`` is across an open crack. Such pairs take no
+    part in L, C or S (nor in any later pass that reads ``pj[i, :pn[i]]``): they are stored from
+    the end of the buffers, ``pj[i, cap − 1 − c]`` for ``c < pcn[i]``, where
+    :func:`internal_force` finds them for the crack faces' contact."""
     n = x.shape[0]
+    cap = pj.shape[1]
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
         hi = h[i]
         cnt = 0
+        ncut = 0
         for k in range(nn[i]):
             j = nbr[i, k]
             ex = xi - x[j, 0]
             ey = yi - x[j, 1]
             r = math.sqrt(ex * ex + ey * ey)
+            slot = cnt
+            cut = False
+            if side is not None:
+                if side[i] != side[j] and (parted[i] != 0 or parted[j] != 0):
+                    cut = True
+                    slot = cap - 1 - ncut
             if h[j] == hi:  # h_ij = h_i: the particle's own normalisations
                 if r >= 2.0 * hi:
                     continue
-                pF[i, cnt] = grad_factor_s(r, hi, ks[i, 0])
+                pF[i, slot] = grad_factor_s(r, hi, ks[i, 0])
                 if pW is not None:
-                    pW[i, cnt] = w_cubic_s(r, hi, ks[i, 1])
+                    pW[i, slot] = w_cubic_s(r, hi, ks[i, 1])
             else:
                 hij = 0.5 * (hi + h[j])
                 if r >= 2.0 * hij:
                     continue
-                pF[i, cnt] = grad_factor(r, hij)
+                pF[i, slot] = grad_factor(r, hij)
                 if pW is not None:
-                    pW[i, cnt] = w_cubic(r, hij)
-            pj[i, cnt] = j
-            cnt += 1
+                    pW[i, slot] = w_cubic(r, hij)
+            pj[i, slot] = j
+            if cut:
+                ncut += 1
+            else:
+                cnt += 1
         pn[i] = cnt
+        if pcn is not None:
+            pcn[i] = ncut
         c00 = 1.0
         c01 = 0.0
         c10 = 0.0
@@ -234,105 +256,6 @@ def update_stress(L, dt, rho, mass, sig, mat_id, mats, eqps, wp, failed, deq, ds
 
 
 @njit(cache=True, parallel=True)
-def stress_matrix(sig, rho, C, A, R, as_eps):
-    """The stress matrix ``A = σ C`` read by :func:`internal_force` (σ when C is None) and,
-    when R is not None, Monaghan's artificial stress ``R = −ε σ'/ρ²`` on the tensile principal
-    stresses σ' (rotated back to x, y)."""
-    n = sig.shape[0]
-    for i in prange(n):
-        sxx = sig[i, 0]
-        syy = sig[i, 1]
-        sxy = sig[i, 3]
-        if C is not None:
-            A[i, 0] = sxx * C[i, 0] + sxy * C[i, 2]
-            A[i, 1] = sxx * C[i, 1] + sxy * C[i, 3]
-            A[i, 2] = sxy * C[i, 0] + syy * C[i, 2]
-            A[i, 3] = sxy * C[i, 1] + syy * C[i, 3]
-        else:
-            A[i, 0] = sxx
-            A[i, 1] = sxy
-            A[i, 2] = sxy
-            A[i, 3] = syy
-        if R is not None:
-            # principal in-plane stresses and directions; R' = −ε σ'/ρ² where σ' > 0
-            cc = 0.5 * (sxx + syy)
-            rr = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
-            th = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
-            ct = math.cos(th)
-            st = math.sin(th)
-            s1 = cc + rr
-            s2 = cc - rr
-            ir2 = 1.0 / (rho[i] * rho[i])
-            r1 = -as_eps * s1 * ir2 if s1 > 0.0 else 0.0
-            r2 = -as_eps * s2 * ir2 if s2 > 0.0 else 0.0
-            R[i, 0] = r1 * ct * ct + r2 * st * st
-            R[i, 1] = r1 * st * st + r2 * ct * ct
-            R[i, 2] = (r1 - r2) * st * ct
-
-
-@njit(cache=True, parallel=True)
-def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
-                   as_wdp, other_w, dt):
-    """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
-    or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
-    mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of
-    the initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w.
-    Pairs and kernel values: the step's pair geometry of :func:`velocity_gradient`."""
-    n = x.shape[0]
-    for i in prange(n):
-        xi = x[i, 0]
-        yi = x[i, 1]
-        hi = h[i]
-        Vi = vol[i]
-        a00 = A[i, 0]
-        a01 = A[i, 1]
-        a10 = A[i, 2]
-        a11 = A[i, 3]
-        fx = 0.0
-        fy = 0.0
-        fvx = 0.0
-        fvy = 0.0
-        fax = 0.0
-        fay = 0.0
-        for k in range(pn[i]):
-            j = pj[i, k]
-            ex = xi - x[j, 0]
-            ey = yi - x[j, 1]
-            r2 = ex * ex + ey * ey
-            hij = 0.5 * (hi + h[j])
-            F = pF[i, k]
-            gx = F * ex
-            gy = F * ey
-            VV = Vi * vol[j]
-            fx += VV * ((a00 + A[j, 0]) * gx + (a01 + A[j, 1]) * gy)
-            fy += VV * ((a10 + A[j, 2]) * gx + (a11 + A[j, 3]) * gy)
-            if av is not None:
-                vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
-                if vr < 0.0:
-                    mu = hij * vr / (r2 + 0.01 * hij * hij)
-                    cij = 0.5 * (c0[i] + c0[j])
-                    rij = 0.5 * (rho[i] + rho[j])
-                    q = mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
-                    fvx -= q * gx
-                    fvy -= q * gy
-            if R is not None:
-                if r2 > 0.0:
-                    rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
-                          + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / r2
-                    if rn != 0.0:
-                        fq = (pW[i, k] / w_cubic(as_wdp * hij, hij)) ** as_n
-                        q = mass[i] * mass[j] * rn * fq
-                        fax += q * gx
-                        fay += q * gy
-        force[i, 0] = fx + fvx + fax
-        force[i, 1] = fy + fvy + fay
-        if visc_w is not None:
-            visc_w[i] -= (fvx * v[i, 0] + fvy * v[i, 1]) * dt
-        if R is not None:
-            other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
-
-
-@njit(cache=True, parallel=True)
 def kick(v, force, fext, minert, dt, fix, vfix, reaction, ext_w, dt_next):
     """v ← v + (f + f_ext) Δt / m'; prescribed components are set to vfix and their reaction
     ``m'(v_fix − v)/Δt − f`` is stored; external work (reactions, f_ext) over the next drift."""
@@ -378,3 +301,7 @@ def drift(x, v, dt, xref, out):
                 mv = v2
         out[c, 0] = md
         out[c, 1] = mv
+
+
+# the force passes live in sph.forces; the step calls them from here
+from .forces import internal_force, stress_matrix  # noqa: E402, F401

@@ -57,7 +57,11 @@ class SPHEngine:
         return self.sim.energies()
 
     def n_failed(self) -> int:
-        return int(self.sim.failed.sum()) if self.sim.failed is not None else 0
+        """Torn particles: failed ones, and parted ones under ``parting = "pairs"``."""
+        sim = self.sim
+        if sim.failed is None:
+            return 0
+        return int(sim.failed.sum()) + (int(sim.parted.sum()) if sim.pair_parting else 0)
 
     def history_extras(self) -> dict:
         return {"max_speed": self.sim.max_speed(), "n_failed": self.n_failed()}
@@ -81,6 +85,7 @@ class SPHEngine:
             "velocity": sim.v,
             "body": sim.body.astype(float),
             "failed": sim.failed.astype(float) if sim.failed is not None else zeros,
+            "parted": sim.parted.astype(float) if sim.pair_parting else zeros,
         })
 
     def state_dict(self) -> dict:

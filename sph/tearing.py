@@ -29,6 +29,26 @@ at all and the ploughed chip went unstable without artificial stress. Noise on t
 moves the parting point by about a spacing; the chip body, where noise did the harm, is off
 the locus.
 
+What a torn particle becomes is the effect's ``parting`` parameter:
+
+* ``"points"`` (default): it fails (the failed-point law of :mod:`cutting.laws`: compressive
+  pressure only, or the frictional residual shear). On the ``cut_line`` locus the torn rows at
+  ±s/2 become the chip's underside and the new surface, layers that carry no shear; the chip
+  slides on them, and the SPH cut switches chaotically between a high- and a low-force state
+  (``notes/issue10_window.md``: the 9 → 12 across drop of the baseline is that state's
+  occupation).
+* ``"pairs"``: a crack along the cut line. The torn particle keeps its stress and strength; the
+  pairs between it and particles on the other side of the cut line open (they leave L, the
+  kernel correction, the Shepard sums and smoothing, :func:`sph.physics.velocity_gradient`),
+  and across them the faces touch frictionlessly through compressive pressure alone
+  (:func:`sph.forces.internal_force`). So nothing in the chip loses strength. Two rules keep
+  the crack where the material parts: a particle parts only within ``zone`` fine spacings of
+  the tool (otherwise the crack runs ahead of the tool — measured on the baseline at 6 across:
+  the layer peeled off 2 t0 ahead and Fc fell to 15–45 N/mm), and a particle that parts joins
+  the side of y = 0 it is on then (an upper-row particle the tool pushes under its edge stays
+  with the machined surface). Needs the ``cut_line`` separation model. The faces' pressure
+  work is booked in ``other``.
+
 Two passes, so the result does not depend on the order of the particles: T of every particle
 from the stress at the start of the pass, then the failures.
 """
@@ -37,7 +57,8 @@ from __future__ import annotations
 
 from numba import njit, prange
 
-from cutting.laws import M_MTEAR, fail_if_torn, tearing_increment
+from cutting.laws import M_MTEAR, M_TCRIT, fail_if_torn, tearing_increment
+from cutting.tool import signed_distance
 
 from .smoothing_kernel import w_cubic
 
@@ -75,16 +96,29 @@ def smoothed_stress(i, x, h, vol, sig, nbr, nn, failed):
 
 @njit(cache=True, parallel=True)
 def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, mat_id, mats,
-                    other_w, smooth, eqps=None):
+                    other_w, smooth, eqps=None, parted=None, tool_g=None, zone=0.0,
+                    side=None):
     """T += tearing_increment(σ̄, Δε̄p) where active, then fail the particles with T ≥ T_crit
     (:func:`cutting.laws.fail_if_torn`); released elastic energy to ``other_w`` [J/m].
     ``smooth`` False: the particle's own stress instead of σ̄ (the ``stress = "particle"``
     choice of the failure effect). ``eqps`` (None: 0) the particles' ε̄p, for the bound
-    σ_f(ε̄p)/√3 on a failed particle's frictional shear."""
+    σ_f(ε̄p)/√3 on a failed particle's frictional shear. ``parted`` (uint8 (n,), or None) the
+    ``parting = "pairs"`` law: a particle with T ≥ T_crit is marked parted instead — its
+    stress and strength unchanged, its pairs across the cut line opened
+    (:func:`sph.physics.velocity_gradient`) — and T is no longer integrated there; with a
+    tool outline ``tool_g`` (:func:`cutting.tool.signed_distance`) only once it is within
+    ``zone`` [m] of the tool (the crack tip stays at the cutting edge). A particle that parts
+    joins the side of the cut line it is on then (``side`` (n,) int8: +1 above y = 0, the
+    tool's lowest point, −1 below): the crack runs where the material parts at the edge, and a
+    particle of the upper row that the tool pushes under its edge stays with the machined
+    surface instead of being cut off from every neighbour."""
     n = x.shape[0]
     for i in prange(n):
         if failed[i] != 0 or deq[i] <= 0.0:
             continue
+        if parted is not None:
+            if parted[i] != 0:
+                continue
         if active is not None:
             if active[i] == 0:
                 continue
@@ -99,6 +133,16 @@ def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, 
         if active is not None:
             if active[i] == 0:
                 continue
+        if parted is not None:
+            if parted[i] == 0 and T[i] >= mats[mat_id[i], M_TCRIT]:
+                near = True
+                if tool_g is not None:
+                    near = signed_distance(tool_g, x[i, 0], x[i, 1])[0] < zone
+                if near:
+                    parted[i] = 1
+                    if side is not None:
+                        side[i] = 1 if x[i, 1] > 0.0 else -1
+            continue
         ep = 0.0
         if eqps is not None:
             ep = eqps[i]

@@ -1,0 +1,149 @@
+r"""The force passes of the SPH step (numba): the stress matrix and the internal force.
+
+Split from :mod:`sph.physics` (whose docstring gives the notation and the equations); the engine
+calls them as ``sph.physics.stress_matrix`` / ``sph.physics.internal_force`` (re-exported there).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from .smoothing_kernel import w_cubic
+
+
+@njit(cache=True, parallel=True)
+def stress_matrix(sig, rho, C, A, R, as_eps):
+    """The stress matrix ``A = σ C`` read by :func:`internal_force` (σ when C is None) and,
+    when R is not None, Monaghan's artificial stress ``R = −ε σ'/ρ²`` on the tensile principal
+    stresses σ' (rotated back to x, y)."""
+    n = sig.shape[0]
+    for i in prange(n):
+        sxx = sig[i, 0]
+        syy = sig[i, 1]
+        sxy = sig[i, 3]
+        if C is not None:
+            A[i, 0] = sxx * C[i, 0] + sxy * C[i, 2]
+            A[i, 1] = sxx * C[i, 1] + sxy * C[i, 3]
+            A[i, 2] = sxy * C[i, 0] + syy * C[i, 2]
+            A[i, 3] = sxy * C[i, 1] + syy * C[i, 3]
+        else:
+            A[i, 0] = sxx
+            A[i, 1] = sxy
+            A[i, 2] = sxy
+            A[i, 3] = syy
+        if R is not None:
+            # principal in-plane stresses and directions; R' = −ε σ'/ρ² where σ' > 0
+            cc = 0.5 * (sxx + syy)
+            rr = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+            th = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
+            ct = math.cos(th)
+            st = math.sin(th)
+            s1 = cc + rr
+            s2 = cc - rr
+            ir2 = 1.0 / (rho[i] * rho[i])
+            r1 = -as_eps * s1 * ir2 if s1 > 0.0 else 0.0
+            r2 = -as_eps * s2 * ir2 if s2 > 0.0 else 0.0
+            R[i, 0] = r1 * ct * ct + r2 * st * st
+            R[i, 1] = r1 * st * st + r2 * ct * ct
+            R[i, 2] = (r1 - r2) * st * ct
+
+
+@njit(cache=True, parallel=True)
+def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
+                   as_wdp, other_w, dt, pcn=None, pplus=None):
+    """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
+    or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
+    mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of
+    the initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w.
+    Pairs and kernel values: the step's pair geometry of :func:`velocity_gradient`.
+
+    Pairs across an open crack (``pcn`` not None, :func:`sph.physics.velocity_gradient`)
+    carry neither shear nor tension: the crack faces touch frictionlessly through the
+    compressive pressure alone, ``m_i dv_i/dt ∋ −V_i V_j (p⁺_i + p⁺_j) ∇_i W_ij`` (``pplus``
+    (n,) = ⟨−tr σ/3⟩, the uncorrected gradient: a central force, so linear and angular
+    momentum are kept), plus the same Monaghan viscosity on approach. Those pairs take no part
+    in L, so the work of that pressure is not stress work: it goes to other_w (what the faces
+    store while pressed together and give back as they part)."""
+    n = x.shape[0]
+    cap = pj.shape[1]
+    for i in prange(n):
+        xi = x[i, 0]
+        yi = x[i, 1]
+        hi = h[i]
+        Vi = vol[i]
+        a00 = A[i, 0]
+        a01 = A[i, 1]
+        a10 = A[i, 2]
+        a11 = A[i, 3]
+        fx = 0.0
+        fy = 0.0
+        fvx = 0.0
+        fvy = 0.0
+        fax = 0.0
+        fay = 0.0
+        for k in range(pn[i]):
+            j = pj[i, k]
+            ex = xi - x[j, 0]
+            ey = yi - x[j, 1]
+            r2 = ex * ex + ey * ey
+            hij = 0.5 * (hi + h[j])
+            F = pF[i, k]
+            gx = F * ex
+            gy = F * ey
+            VV = Vi * vol[j]
+            fx += VV * ((a00 + A[j, 0]) * gx + (a01 + A[j, 1]) * gy)
+            fy += VV * ((a10 + A[j, 2]) * gx + (a11 + A[j, 3]) * gy)
+            if av is not None:
+                vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
+                if vr < 0.0:
+                    mu = hij * vr / (r2 + 0.01 * hij * hij)
+                    cij = 0.5 * (c0[i] + c0[j])
+                    rij = 0.5 * (rho[i] + rho[j])
+                    q = mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
+                    fvx -= q * gx
+                    fvy -= q * gy
+            if R is not None:
+                if r2 > 0.0:
+                    rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
+                          + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / r2
+                    if rn != 0.0:
+                        fq = (pW[i, k] / w_cubic(as_wdp * hij, hij)) ** as_n
+                        q = mass[i] * mass[j] * rn * fq
+                        fax += q * gx
+                        fay += q * gy
+        if pcn is not None:
+            fpx = 0.0
+            fpy = 0.0
+            for c in range(pcn[i]):
+                k = cap - 1 - c
+                j = pj[i, k]
+                ex = xi - x[j, 0]
+                ey = yi - x[j, 1]
+                r2 = ex * ex + ey * ey
+                hij = 0.5 * (hi + h[j])
+                F = pF[i, k]
+                pij = pplus[i] + pplus[j]
+                if pij > 0.0:
+                    q = -Vi * vol[j] * pij * F
+                    fpx += q * ex
+                    fpy += q * ey
+                if av is not None:
+                    vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
+                    if vr < 0.0:
+                        mu = hij * vr / (r2 + 0.01 * hij * hij)
+                        cij = 0.5 * (c0[i] + c0[j])
+                        rij = 0.5 * (rho[i] + rho[j])
+                        q = mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
+                        fvx -= q * F * ex
+                        fvy -= q * F * ey
+            fx += fpx
+            fy += fpy
+            other_w[i] -= (fpx * v[i, 0] + fpy * v[i, 1]) * dt
+        force[i, 0] = fx + fvx + fax
+        force[i, 1] = fy + fvy + fay
+        if visc_w is not None:
+            visc_w[i] -= (fvx * v[i, 0] + fvy * v[i, 1]) * dt
+        if R is not None:
+            other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
