@@ -81,16 +81,7 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                             "noise) or 'particle' (the particle's own); not given: "
                             "kernel_average with separation 'material', particle on the "
                             "'cut_line' locus (sph/tearing.py says why)",
-                            kind="choice", options=("kernel_average", "particle")),
-            "parting": Param("points", "what a torn particle becomes: 'points' (it fails: "
-                             "the failed-point law above) or 'pairs' (it keeps its strength "
-                             "and its pairs across the cut line open: a crack whose faces "
-                             "touch through a frictionless penalty contact; needs the "
-                             "'cut_line' separation model; sph/tearing.py)",
-                             kind="choice", options=("points", "pairs")),
-            "zone": Param(1.0, "parting = 'pairs': a torn particle parts only within this "
-                          "distance of the tool, in fine spacings (the crack tip stays at the "
-                          "cutting edge; without it the crack runs ahead of the tool)", gt=0.0)},
+                            kind="choice", options=("kernel_average", "particle"))},
        fem={}, requires=("plasticity",)),
     _e("friction", "Coulomb friction on the tool contact, μ from [process].friction",
        sph={}, fem={}),

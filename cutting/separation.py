@@ -12,6 +12,16 @@ A scene names its model in ``[separation]`` (shared) and may override it per met
   spacings s. With the default band = 1, SPH: the particles at ±s/2 (one spacing either side
   of the cut line; their squares of side s touch it); FE: the parting row of cells centred on
   the cut line (the rows beside it do not reach it, whatever their height).
+* ``crack`` — the criterion on the same locus as ``cut_line``, but what it does there is open a
+  crack rather than weaken the material. SPH: a torn locus particle keeps its stress and
+  strength, and its pairs with the particles across y = 0 part (the crack faces then touch
+  through compressive pressure only, frictionless); it parts only within ``zone`` fine
+  spacings of the tool, so the crack tip stays at the cutting edge (:mod:`sph.tearing`). FE: a
+  Q1 mesh cannot open between cells without node splitting or remeshing, so the parting row's
+  cells die as with ``cut_line`` — that row is the FE crack; the cells above and below keep
+  their strength either way. Chosen for the built-in scenes: with ``cut_line`` the SPH torn
+  rows become the chip's underside, layers without shear on which the chip slides, and the SPH
+  force switched between two states (``notes/issue10_window.md``).
 * ``none`` — kinematic separation: no failure criterion at all; particles the tool wedges apart
   beyond the kernel support simply stop interacting (the ETH IWF SPH cutting codes work so).
   SPH only: an FE mesh cannot part without deleting cells or remeshing, so the FE method refuses
@@ -48,6 +58,10 @@ MODELS: dict[str, SeparationModel] = {m.name: m for m in (
                     "everywhere is erosion)", "everywhere", ("sph", "fem")),
     SeparationModel("cut_line", "the failure criterion only on the cut-line locus (SPH: within "
                     "band spacings of y = 0; FE: the parting row)", "cut_line", ("sph", "fem")),
+    SeparationModel("crack", "the failure criterion on the cut-line locus opens a crack (SPH: "
+                    "a torn particle keeps its strength, its pairs across y = 0 part, within "
+                    "zone spacings of the tool; FE: the parting row dies, as cut_line)",
+                    "cut_line", ("sph", "fem")),
     SeparationModel("none", "kinematic separation, no failure criterion (SPH only)", "nowhere",
                     ("sph",)),
 )}
@@ -62,8 +76,11 @@ class Separation:
 
     model: str = spec.choice("separation model (cutting.separation.MODELS)", tuple(MODELS),
                              "material")
-    band: float = spec.number("half-width of the cut_line locus, in fine spacings", 1.0,
+    band: float = spec.number("half-width of the cut_line / crack locus, in fine spacings", 1.0,
                               gt=0.0, le=10.0)
+    zone: float = spec.number("crack, SPH: a torn particle parts only within this distance of "
+                              "the tool, in fine spacings (without it the crack runs ahead of "
+                              "the tool: sph/tearing.py)", 1.0, gt=0.0, le=10.0)
 
     def __post_init__(self):
         spec.check(self)
@@ -76,6 +93,8 @@ class Separation:
         """One line for summaries and reports, e.g. ``cut_line (band 1 spacing)``."""
         if self.model == "cut_line":
             return f"cut_line (band {self.band:g} spacing)"
+        if self.model == "crack":
+            return f"crack (band {self.band:g}, zone {self.zone:g} spacing)"
         return self.model
 
 
@@ -87,11 +106,6 @@ def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -
                          "cannot part without deleting cells or remeshing): use 'material' or "
                          "'cut_line'", key=f"{key}.model", file=file)
     on = [c for c in CRITERIA if c in effects]
-    parting = (effects.get("failure") or {}).get("parting")
-    if parting == "pairs" and m.locus != "cut_line":
-        raise SceneError(f"the failure effect's parting = 'pairs' opens a crack along the cut "
-                         f"line, but the separation model is {sep.model!r}: choose 'cut_line' "
-                         "or parting = 'points'", key=f"{key}.model", file=file)
     if m.locus == "nowhere" and on:
         raise SceneError(f"'none' is kinematic separation, but the {method} method has the "
                          f"failure criterion {', '.join(on)} switched on: switch it off "

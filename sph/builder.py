@@ -67,6 +67,13 @@ def tear_active(scene, x_work, n: int):
     return out
 
 
+def crack_zone(scene):
+    """The parting zone [m] of the ``crack`` separation model (its ``zone`` in fine spacings),
+    None for every other model (a torn particle then fails)."""
+    sep = scene.separation_for("sph")
+    return sep.zone * scene.fine_spacing if sep.model == "crack" else None
+
+
 def build(scene) -> Simulation:
     """The :class:`~sph.engine.Simulation` of a cutting scene."""
     eff = scene.effects_for("sph")
@@ -91,7 +98,8 @@ def build(scene) -> Simulation:
                      tool_body="tool" if "elastic_tool" in eff else None,
                      contact_penalty=scene.sph.contact_penalty,
                      friction=scene.process.friction,
-                     tear_active=tear_active(scene, x, sum(len(b.x) for b in bodies)))
+                     tear_active=tear_active(scene, x, sum(len(b.x) for b in bodies)),
+                     crack_zone=crack_zone(scene))
     return sim
 
 

@@ -90,17 +90,16 @@ def _tear(sim, dt):
 def _setup_failure(sim, p):
     """The stress the criterion reads: as given, else the particle's own on a prescribed locus
     (``sim.tear_active`` set: the separation model ``cut_line``) and the kernel average where
-    the criterion acts everywhere (``material``) — see :mod:`sph.tearing`. With ``parting =
-    "pairs"`` (a crack along the cut line, :mod:`sph.tearing`) also each particle's side of
-    the cut line (``sim.side``: +1 above y = 0, −1 below, 0 off the workpiece; from the
-    initial positions; a particle that parts takes the side it is on then) and the parting
-    zone ``sim.parting_zone`` [m]."""
+    the criterion acts everywhere (``material``) — see :mod:`sph.tearing`. With the ``crack``
+    separation model (``sim.crack_zone`` [m] set: pairs part, :mod:`sph.tearing`) also each
+    particle's side of the cut line (``sim.side``: +1 above y = 0, −1 below, 0 off the
+    workpiece; from the initial positions; a particle that parts takes the side it is on then)
+    and the parting zone ``sim.parting_zone`` [m]."""
     stress = p["stress"] or ("particle" if sim.tear_active is not None else "kernel_average")
     sim.tear_smooth = stress == "kernel_average"
     sim.tear_stress = stress
-    sim.parting = p["parting"]
-    sim.pair_parting = sim.parting == "pairs"
-    sim.parting_zone = float(p["zone"]) * float(sim.spacing.min())
+    sim.pair_parting = sim.crack_zone is not None
+    sim.parting_zone = sim.crack_zone or 0.0
     if sim.pair_parting:
         on = sim.body == (sim.work if sim.work >= 0 else 0)
         sim.side[:] = np.where(on, np.where(sim.X[:, 1] > 0.0, 1, -1), 0)
@@ -184,7 +183,7 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
     Row("failure", arrays={"T": (("n",), F8), "failed": (("n",), U1), "deq": (("n",), F8),
                            "parted": (("n",), U1), "pcn": (("n",), np.int32),
                            "side": (("n",), np.int8)},
-        params=("stress", "parting", "zone"), kernels=("tearing_failure",),
+        params=("stress",), kernels=("tearing_failure",),
         checkpoint=("T", "failed", "parted", "side"),
         hooks={"tearing": _tear}, setup=_setup_failure),
     Row("kernel_correction", arrays={"C": (("n", 4), F8)}, kernels=("kernel_correction",),

@@ -93,12 +93,15 @@ class Simulation(ChosenThreads):
     ``work_body``: the body that contacts the tool. ``fext`` (n, 2): constant external forces
     [N/m] (tests). ``tear_active`` (n,) bool: the particles where the tearing criterion acts
     (T is integrated and particles fail only there; None: everywhere) — derived from the
-    scene's separation model, not checkpointed.
+    scene's separation model, not checkpointed. ``crack_zone`` [m] (None: a torn particle
+    fails): the ``crack`` separation model — a torn particle within that distance of the tool
+    parts its pairs across the cut line instead (:mod:`sph.tearing`).
     """
 
     def __init__(self, bodies, effects: dict, *, cfl=0.3, h_over_dx=1.3, tool_geometry=None,
                  tool_body=None, work_body=None, contact_penalty=1.0, friction=0.0,
-                 fext=None, skin_factor=0.3, threads=None, tear_active=None):
+                 fext=None, skin_factor=0.3, threads=None, tear_active=None,
+                 crack_zone=None):
         self.effects = {k: dict(v) for k, v in effects.items()}
         self.cfl = float(cfl)
         self.h_over_dx = float(h_over_dx)
@@ -136,8 +139,8 @@ class Simulation(ChosenThreads):
         self.av, self.mu, self.cs_coef, self.as_eps, self.as_n = None, None, 0.0, 0.0, 1.0
         self.mass_factor = 1.0
         self.tear_smooth, self.tear_stress = True, None
-        self.parting, self.pair_parting = None, False
-        self.parting_zone = 0.0
+        self.pair_parting, self.parting_zone = False, 0.0
+        self.crack_zone = None if crack_zone is None else float(crack_zone)
         TABLE.allocate(self.table, self, {"n": n})
         self.table.setup(self, self.effects)
         f = self.mass_factor

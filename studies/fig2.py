@@ -3,18 +3,19 @@
 SAND97-1961 Fig. 2: "A finite element calculation of orthogonal cutting of Al 6061-T6 in which
 material separation is achieved by 'killing off' elements that experience excessive plastic
 strain." The FE model runs ``fig2-death-low`` (critical ε̄p = 0.5) and ``fig2-death-high``
-(1.5) with death everywhere — *erosion*: it deletes chip cells too, and the table gives the
-share of the swept chip layer it deleted. SPH runs the same cutting conditions with each
-separation model of :mod:`cutting.separation`: ``material`` (tearing everywhere), ``cut_line``
-(tearing only within one spacing of the cut line) and ``none`` (kinematic, no criterion); no
-mass is removed. Reported: the chip and ε̄p maps at the end of the cut, a movie of the cut
-with the methods side by side on one time axis (:mod:`studies.animate`), Fc/Ft histories, mass
-lost, the deleted share of the chip, chip continuity (connected pieces, share of the largest),
-failed particles inside the chip body, dead cells, orphaned nodes and the worst element quality.
-Beside them, FE-remesh (issue 11): the FE model on the ``baseline`` with adaptive remeshing
-and no deletion (:data:`studies.fig7.REMESH`, the same case as fig7's FE-remesh ladder at this
-resolution), with its remesh count and the energy its transfers lost; a run that ended
-``distorted`` is shown at the state where it stopped, with its status.
+(1.5) with death everywhere — *erosion*: it deletes chip cells too, and the table gives the share
+of the swept chip layer it deleted. SPH runs the same cutting conditions with each separation
+model of :mod:`cutting.separation`: ``material`` (tearing everywhere), ``cut_line`` (tearing only
+within one spacing of the cut line: torn particles fail), ``crack`` (the same locus, but a torn
+particle near the tool keeps its strength and its pairs across the cut line part) and ``none``
+(kinematic, no criterion); no mass is removed. Reported: the chip and ε̄p maps at the end of the
+cut, a movie of the cut with the methods side by side on one time axis (:mod:`studies.animate`),
+Fc/Ft histories, mass lost, the deleted share of the chip, chip continuity (connected pieces,
+share of the largest), failed particles inside the chip body, dead cells, orphaned nodes and the
+worst element quality. Beside them, FE-remesh (issue 11): the FE model on the ``baseline`` with
+adaptive remeshing and no deletion (:data:`studies.fig7.REMESH`, the same case as fig7's
+FE-remesh ladder at this resolution), with its remesh count and the energy its transfers lost; a
+run that ended ``distorted`` is shown at the state where it stopped, with its status.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ RESOLUTION = {"quick": 6, "standard": 12, "full": 24}
 #: the SPH separation models run beside FE element death, as scene overrides of fig2-death-low
 SPH_MODELS = {"material": ('separation.model="material"',),
               "cut_line": ('separation.model="cut_line"',),
+              "crack": ('separation.model="crack"',),
               "none": ('separation.model="none"', "sph.effects.failure=false")}
 
 

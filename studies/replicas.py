@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from cutting import scene as sc
 from studies import plots
 from studies.base import Study, chip_pieces, level_scene, percent
 from studies.force_model import similar_scene
@@ -103,7 +104,8 @@ class Replicas(Study):
     def write(self, rep, done, root, level):
         rows, per_n = self.collect(level, done)
         ns = RESOLUTIONS[level]
-        rep.text(f"SPH `{BASE}` (separation `cut_line`), level {level}; replicas λ = "
+        sep = sc.load(BASE).separation_for("sph").describe()
+        rep.text(f"SPH `{BASE}` (separation `{sep}`), level {level}; replicas λ = "
                  f"{', '.join(f'{x:g}' for x in FACTORS)}: every length × λ, so Fc/λ is the "
                  "same force (the model has no length scale). Forces in N/mm at the baseline "
                  "t0 = 0.01 in.")

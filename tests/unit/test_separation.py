@@ -46,7 +46,10 @@ def test_locus_rows():
     np.testing.assert_array_equal(locus(yc, s, Separation(model="cut_line", band=2.0), half),
                                   [True, True, True])
     assert not locus(y, s, Separation(model="none")).any()
-    assert set(MODELS) == {"material", "cut_line", "none"}
+    # crack: the same locus as cut_line (what the criterion does there differs)
+    np.testing.assert_array_equal(locus(yc, s, Separation(model="crack"), half),
+                                  [True, False, False])
+    assert set(MODELS) == {"material", "cut_line", "crack", "none"}
     assert Separation().model == "material"  # a scene without [separation]
 
 

@@ -1,4 +1,4 @@
-r"""The ``parting = "pairs"`` law of SPH tearing: a crack along the cut line (:mod:`sph.tearing`).
+r"""The ``crack`` separation model of SPH tearing: a crack along the cut line (:mod:`sph.tearing`).
 
 Problem: a 20 × 16 square lattice (spacing Δ = 0.1 mm, h = 1.3 Δ, V = Δ², one body) centred on
 the cut line y = 0, so the rows at ±Δ/2 are the ``cut_line`` locus; every locus particle is
@@ -159,18 +159,23 @@ def test_a_torn_particle_parts_only_near_the_tool_and_keeps_its_stress():
     assert np.array_equal(side, side0)  # on their own side of y = 0 here
 
 
-def test_pairs_need_the_cut_line_model():
-    """``parting = "pairs"`` is a crack along the cut line: with ``material`` (the criterion
-    everywhere) it is refused, one SceneError naming the separation key; with ``cut_line`` the
-    scene is accepted and its hash differs from the ``points`` scene's."""
+def test_crack_is_a_separation_model_of_both_methods():
+    """``[separation] model = "crack"``: SPH builds the parting zone (``zone`` fine spacings)
+    and the cut-line locus; FE runs the parting row's death (its locus is cut_line's); the
+    summary line names band and zone; an unknown zone value is one SceneError naming the key."""
     from cutting import scene as sc
     from cutting.errors import SceneError
-    with pytest.raises(SceneError, match="parting = 'pairs' opens a crack") as e:
-        sc.load("baseline", ['effects.failure={parting = "pairs"}',
-                             'sph.separation={model = "material"}']).check_method("sph")
-    assert e.value.key == "sph.separation.model"
-    ok = sc.load("baseline", ['effects.failure={parting = "pairs"}'])
-    ok.check_method("sph")
-    ok.check_method("fem")  # FE has no such parameter: its parting row is deleted either way
-    assert ok.effects_for("sph")["failure"]["parting"] == "pairs"
-    assert ok.hash != sc.load("baseline").hash
+    from cutting.separation import locus
+    from sph.builder import crack_zone
+    s = sc.load("baseline", ['separation={model = "crack", zone = 1.5}'])
+    s.check_method("sph")
+    s.check_method("fem")
+    assert crack_zone(s) == pytest.approx(1.5 * s.fine_spacing)
+    assert crack_zone(sc.load("baseline", ['separation.model="cut_line"'])) is None
+    sep = s.separation_for("sph")
+    assert sep.describe() == "crack (band 1, zone 1.5 spacing)"
+    y = np.array([-1.5, -0.5, 0.5, 1.5]) * s.fine_spacing
+    assert locus(y, s.fine_spacing, sep).tolist() == [False, True, True, False]
+    with pytest.raises(SceneError) as e:
+        sc.load("baseline", ['separation={model = "crack", zone = 0}'])
+    assert e.value.key == "separation.zone"
