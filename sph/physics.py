@@ -94,7 +94,7 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
     particle's kernel normalisations ``(σ/h⁴, σ/h²)`` (:func:`kernel_scales`), used for the
     pairs of equal h (then ``h_ij = h_i`` exactly): two divisions a pair fewer, same bits.
 
-    Parted pairs (the ``failure`` effect's ``parting = "pairs"``, :mod:`sph.tearing`; None
+    Parted pairs (the ``crack`` separation model, :mod:`sph.tearing`; None
     otherwise): ``side`` (n,) int8 the side of the cut line a particle started on (+1 / −1, 0
     off the workpiece), ``parted`` (n,) uint8 the torn locus particles; a pair with
     ``side_i ≠ side_j`` and ``parted_i or parted_j`` is across an open crack. Such pairs take no

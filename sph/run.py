@@ -57,7 +57,7 @@ class SPHEngine:
         return self.sim.energies()
 
     def n_failed(self) -> int:
-        """Torn particles: failed ones, and parted ones under ``parting = "pairs"``."""
+        """Torn particles: failed ones, and the parted ones of the ``crack`` separation model."""
         sim = self.sim
         if sim.failed is None:
             return 0

@@ -29,25 +29,26 @@ at all and the ploughed chip went unstable without artificial stress. Noise on t
 moves the parting point by about a spacing; the chip body, where noise did the harm, is off
 the locus.
 
-What a torn particle becomes is the effect's ``parting`` parameter:
+What a torn particle becomes depends on the separation model (:mod:`cutting.separation`):
 
-* ``"points"`` (default): it fails (the failed-point law of :mod:`cutting.laws`: compressive
+* ``material`` and ``cut_line``: it fails (the failed-point law of :mod:`cutting.laws`: compressive
   pressure only, or the frictional residual shear). On the ``cut_line`` locus the torn rows at
   ±s/2 become the chip's underside and the new surface, layers that carry no shear; the chip
   slides on them, and the SPH cut switches chaotically between a high- and a low-force state
   (``notes/issue10_window.md``: the 9 → 12 across drop of the baseline is that state's
   occupation).
-* ``"pairs"``: a crack along the cut line. The torn particle keeps its stress and strength; the
-  pairs between it and particles on the other side of the cut line open (they leave L, the
-  kernel correction, the Shepard sums and smoothing, :func:`sph.physics.velocity_gradient`),
-  and across them the faces touch frictionlessly through compressive pressure alone
-  (:func:`sph.forces.internal_force`). So nothing in the chip loses strength. Two rules keep
-  the crack where the material parts: a particle parts only within ``zone`` fine spacings of
-  the tool (otherwise the crack runs ahead of the tool — measured on the baseline at 6 across:
-  the layer peeled off 2 t0 ahead and Fc fell to 15–45 N/mm), and a particle that parts joins
-  the side of y = 0 it is on then (an upper-row particle the tool pushes under its edge stays
-  with the machined surface). Needs the ``cut_line`` separation model. The faces' pressure
-  work is booked in ``other``.
+* ``crack``: a crack along the cut line (the ``cut_line`` locus). The torn particle keeps its
+  stress and strength; the pairs between it and particles on the other side of the cut line open
+  (they leave L, the kernel correction, the Shepard sums and smoothing,
+  :func:`sph.physics.velocity_gradient`), and across them the faces touch frictionlessly through
+  compressive pressure alone (:func:`sph.forces.internal_force`). So nothing in the chip loses
+  strength. Two rules keep the crack where the material parts: a particle parts only within
+  ``zone`` fine spacings of the tool (otherwise the crack runs ahead of the tool — measured on
+  the baseline at 6 across: the layer peeled off 2 t0 ahead and Fc fell to 15–45 N/mm), and a
+  particle that parts joins the side of y = 0 it is on then (an upper-row particle the tool
+  pushes under its edge stays with the machined surface). The faces' pressure work is booked in
+  ``other``. Measured (``notes/crack_model.md``): one chip and no two-state switching, but the
+  force still falls from 9 to 12 across t0, and with the zone.
 
 Two passes, so the result does not depend on the order of the particles: T of every particle
 from the stress at the start of the pass, then the failures.
@@ -103,7 +104,7 @@ def tearing_failure(x, h, vol, mass, rho, sig, nbr, nn, deq, T, failed, active, 
     ``smooth`` False: the particle's own stress instead of σ̄ (the ``stress = "particle"``
     choice of the failure effect). ``eqps`` (None: 0) the particles' ε̄p, for the bound
     σ_f(ε̄p)/√3 on a failed particle's frictional shear. ``parted`` (uint8 (n,), or None) the
-    ``parting = "pairs"`` law: a particle with T ≥ T_crit is marked parted instead — its
+    ``crack`` model: a particle with T ≥ T_crit is marked parted instead — its
     stress and strength unchanged, its pairs across the cut line opened
     (:func:`sph.physics.velocity_gradient`) — and T is no longer integrated there; with a
     tool outline ``tool_g`` (:func:`cutting.tool.signed_distance`) only once it is within
