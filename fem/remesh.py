@@ -15,8 +15,8 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 * :func:`size_field` — the scene's graded size: :meth:`cutting.scene.Resolution.spacing_at`
   (the same bands as :mod:`fem.mesh` and the SPH spacing; the function is reused, not copied)
   and the fine spacing within ``t0`` of the tool's sharp corner (the field follows the edge).
-* :func:`remesh` — each body meshed again by gmsh from its boundary polygon, one gmsh line
-  per facet, transfinite with its two end nodes (no node added on it). By default **every
+* :func:`remesh` — each body (but ``keep``: :mod:`fem.remesh_keep`) meshed again by gmsh
+  from its boundary polygon, one gmsh line per facet, transfinite with its two end nodes. By default **every
   current boundary node is kept** (the new boundary *is* the old polygon: area to round-off,
   the clamp corners kept); with ``resample`` a body's loops are first re-sampled
   (:func:`fem.resample.resample_loop`: runs between kept vertices to the size field, sharp
@@ -60,10 +60,9 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 #: :func:`remesh`'s ``min_quality`` (rake0 at 6 across t0, 28 % of travel: frontal-Delaunay
 #: for quads put a 177.5° corner on the chip's free surface, 0.043; frontal-Delaunay 0.52)
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
-#: bodies whose interior size comes from their own boundary facets (gmsh's extension from the
-#: boundary), not from the size field: the tool (body 2), which is never re-sampled and keeps
-#: the fine facets of its edge (rake30-round's 4 µm ones, where the field asks 42 µm at 6
-#: across t0: blossom then left triangles in every unsplit try)
+#: bodies meshed again whose interior size comes from their own boundary facets, not the
+#: size field: the tool (body 2) where it is not kept (:mod:`fem.remesh_keep`), with the fine
+#: facets of its edge (rake30-round's 4 µm where the field asks 42 µm at 6 across t0)
 BOUNDARY_SIZED: set = {TOOL}
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
@@ -182,7 +181,7 @@ def size_field(scene):
 def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
            comm=None, *, resample: dict | None = None, stats: dict | None = None,
            min_quality: float = 0.3, split_below: float = 0.25,
-           resample_opts: dict | None = None) -> MeshBundle:
+           resample_opts: dict | None = None, keep=()) -> MeshBundle:
     """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
     ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
@@ -196,7 +195,9 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     tries of :data:`ATTEMPTS` are taken in turn until one's smallest scaled Jacobian reaches
     ``min_quality``; else the best of them is returned — the split one only where no unsplit
     one reached ``split_below`` (it doubles the cells and halves the kept boundary facets for
-    good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge)."""
+    good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge). ``keep``:
+    bodies whose cells go into the new mesh as they are (:mod:`fem.remesh_keep`: the
+    tool), their tagged boundary facets with their tags."""
     import gmsh
     from mpi4py import MPI
 
@@ -209,8 +210,10 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     if init_here:
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
+    from .remesh_keep import kept_bodies
     geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats,
-                         resample_opts or {})
+                         resample_opts or {}, keep)
+    kept = kept_bodies(x, cells, sign0, bodies, keep, tags)
     best = None
     try:
         for algorithm, split in ATTEMPTS:
@@ -219,7 +222,7 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
-                    ok = _build(gmsh, geometry, size, tags, algorithm, split)
+                    ok = _build(gmsh, geometry, size, tags, algorithm, split, kept)
                     if not ok:
                         continue
                 data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
@@ -241,9 +244,10 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
             gmsh.finalize()
 
 
-def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
+def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts, keep=()):
     """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
-    boundary loops, re-sampled for the bodies in ``resample``."""
+    boundary loops, re-sampled for the bodies in ``resample``; none for those in ``keep``
+    (their boundaries still count as the other bodies' of a re-sampled one)."""
     from .resample import LoopReport, crossings
 
     sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
@@ -262,6 +266,8 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
         return x[seg][..., :2]
 
     for body, sel in bodies.items():
+        if body in keep:
+            continue
         sel = np.asarray(sel, dtype=np.int64)
         out[body] = []
         for loop in boundary_loops(x, cells[sel], sign0[sel]):
@@ -327,7 +333,8 @@ def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
         return np.vstack([crossings(q), hits])
 
     for _ in range(tries):
-        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard, **opts)
+        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard,
+                                    outside=other[:, 0] if len(other) else None, **opts)
         hits = new_hits(q)
         if not len(hits):
             return q, src, rep
@@ -338,8 +345,11 @@ def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
     return resample_loop(p, np.ones(len(p), dtype=bool), size, **opts)
 
 
-def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
-    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
+def _build(gmsh, geometry, size, tags, algorithm, split, kept=None) -> bool:
+    """The gmsh model of the bodies (the ``kept`` ones added as they are after meshing the
+    others: :func:`fem.remesh_keep.add_kept`); False if the mesh holds triangles."""
+    from .remesh_keep import add_kept
+
     geo = gmsh.model.geo
     lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
     surfaces = {}
@@ -377,11 +387,14 @@ def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     for key, val in GMSH_OPTIONS.items():
         gmsh.option.setNumber(key, val)
+    mesh.generate(2)
+    types = mesh.getElementTypes(2)
+    if any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types):
+        return False
+    surfaces.update(add_kept(gmsh, kept or {}, lines_of_tag))
     for body, s in surfaces.items():
         gmsh.model.addPhysicalGroup(2, [s], int(body))
     for t, lns in lines_of_tag.items():
         if lns:
             gmsh.model.addPhysicalGroup(1, lns, int(t))
-    mesh.generate(2)
-    types = mesh.getElementTypes(2)
-    return not any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types)
+    return True

@@ -22,6 +22,17 @@ builds the new boundary of one closed loop instead:
   ``d = h`` (the size field at the vertex, at most half the arc to the next kept or sharp
   vertex) along the boundary either side: the chord between them becomes a facet. For a
   corner between two straight facets the area removed is the triangle ``½ d² sin θ``.
+* **narrow slits filled** the same way: a vertex that is not fixed where the outside's
+  angle is below ``notch_deg`` (default ``sharp_deg``; interior angle above 310°) is
+  replaced by the chord between the points at arc distance d either side, which fills
+  ``½ d² sin θ`` (a 28° slit beside a flap of the chip's underside, baseline at 9 across
+  t0, 96 % of travel: 0.025 in every gmsh try with it kept, 0.28 with it filled). Two
+  chamfers that meet share their point.
+* **pockets closed**: a run between two consecutive kept contact vertices (``soft``) that
+  bounds a small void of the outside — chord at most ``pocket`` × h, depth at most ½ h,
+  no point of the tool in it — becomes its chord (:func:`fem.polygon.pockets`: the void trapped
+  between the chip's underside and the rake face, a 9° slit beside a 16° flap; baseline at
+  9 across t0, 81 % of travel, where blossom left triangles in every unsplit try).
 * **runs re-sampled**: between two consecutive kept points the polyline is re-sampled to
   the size field: ``n = max(1, round(∫ ds / h))`` segments at equal increments of
   ``∫ ds / h`` (h at sub-points of each facet, at most a quarter of the local size apart),
@@ -36,7 +47,9 @@ convex stretch and add a sliver outside each concave one: the area, and with it 
 overlaps), would change by the sum of these lenses. So the new interior points of each run
 are then moved along their normals by one offset δ that makes the signed area between the
 old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta), or, for the
-two runs beside a cut-off corner, minus half the area cut off each: the loop's area is kept
+two runs beside a cut-off corner (a filled slit, a closed pocket), minus half the area
+cut off each (plus half the area filled): a run the size field gives one segment whose
+chord would cut off more than ``bulge`` × h² gets two, so it has a point to move: the loop's area is kept
 (to the three Newton steps' round-off) and the material of the cut corner moved beside it.
 The largest distance of an old vertex from the chord that replaces it plus |δ|,
 ``deviation``, bounds how far a new mesh point can lie outside the old mesh:
@@ -50,11 +63,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .polygon import inside_polygon, pockets, polygon_area, turning_angles  # noqa: F401
+
 
 @dataclass
 class LoopReport:
     """What :func:`resample_loop` did to one loop: vertices before/after, corners cut, signed
-    areas [m²] before/after (shoelace, > 0 counter-clockwise), largest chord deviation [m]."""
+    areas [m²] before/after (shoelace, > 0 counter-clockwise), largest chord deviation [m],
+    pockets closed (:func:`fem.polygon.pockets`)."""
 
     n_old: int
     n_new: int
@@ -62,23 +78,7 @@ class LoopReport:
     area_old: float
     area_new: float
     deviation: float
-
-
-def polygon_area(p) -> float:
-    """Signed (shoelace) area of the closed polygon ``p`` (n, 2), > 0 counter-clockwise."""
-    q = np.roll(p, -1, axis=0)
-    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
-
-
-def turning_angles(p) -> np.ndarray:
-    """Left-turn angle [rad] at each vertex of the closed polygon ``p`` (n, 2), in (−π, π]:
-    with the material on the left of the direction of travel (a counter-clockwise outer loop,
-    clockwise holes) the interior angle is ``π − turn``."""
-    e_in = p - np.roll(p, 1, axis=0)
-    e_out = np.roll(p, -1, axis=0) - p
-    cr = e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]
-    dt = np.sum(e_in * e_out, axis=1)
-    return np.arctan2(cr, dt)
+    pockets: int = 0
 
 
 def _point_at(s_pts, pts, s):
@@ -148,7 +148,9 @@ def _restore_area(run, new, gain: float = 0.0):
 
 
 def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float = 25.0,
-                  even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6):
+                  even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6,
+                  pocket: float = 1.0, outside=None, notch_deg: float | None = None,
+                  bulge: float = 0.01):
     """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
     ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
     is the index in ``p`` of a new point that is an old vertex, −1 for a new point. ``even``:
@@ -157,7 +159,18 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     ``keep_area``: the new interior points of each run moved along their normals by one
     offset that restores the run's area (module doc). ``soft`` (n,) bool: fixed vertices that
     may go where they crowd — one closer than ``thin`` × h along the loop to the last kept
-    vertex is not kept (unless a feature corner)."""
+    vertex is not kept (unless a feature corner). ``pocket``: a run between two consecutive
+    kept ``soft`` vertices that bounds a pocket of the outside (the polygon of the run closed
+    by its chord has the outside's orientation) at most ``pocket`` × h long (chord) and
+    ½ h deep is closed by its chord (:func:`fem.polygon.pockets`; 0: none), unless one of the points
+    ``outside`` (m, 2) (the other bodies' boundary nodes: the tool) lies in the pocket.
+    ``notch_deg`` (default ``sharp_deg``): a vertex not fixed where the outside's angle is
+    below it (a narrow slit into the material, interior angle above 360° − it) is filled as
+    a sharp corner is cut (module doc), its area taken from the runs beside it. ``bulge``:
+    a run the size field gives one segment whose chord would cut off more than ``bulge`` × h²
+    (the lens between the run and its chord) gets two, so that ``keep_area`` has a point to
+    move (the baseline at 9 across t0 lost 0.11 % of its chip's mass at one remesh, a 0.05 h²
+    lens between two contact nodes of the rake face)."""
     p0 = np.asarray(p, dtype=float)[:, :2]
     p, orig = untangle(p0, fixed)
     n = len(p)
@@ -166,6 +179,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
         soft = np.where(orig >= 0, np.asarray(soft, dtype=bool)[np.maximum(orig, 0)], False)
     turn = turning_angles(p)
     feature = np.abs(turn) >= np.radians(feature_deg)
+    contact = None if soft is None else np.asarray(soft, dtype=bool).copy()
     if soft is not None:  # thin the soft fixed vertices where they crowd (module doc)
         soft = np.asarray(soft, dtype=bool) & fixed & ~feature
         ln = np.hypot(*(np.roll(p, -1, axis=0) - p).T)  # facet k → k + 1
@@ -180,8 +194,13 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
             elif fixed[k] or feature[k]:
                 last = pos
     interior = np.pi - turn
-    sharp = (~fixed) & (interior < np.radians(sharp_deg))
+    notch = 2.0 * np.pi - interior < np.radians(sharp_deg if notch_deg is None else notch_deg)
+    sharp = (~fixed) & ((interior < np.radians(sharp_deg)) | notch)
     keep = fixed | (feature & ~sharp)
+    closed = {} if contact is None or pocket <= 0 else pockets(p, fixed, contact & fixed,
+                                                                size, pocket, outside)
+    for inside in closed.values():  # the pocket's chord replaces its run (no marks on it)
+        keep[inside] = sharp[inside] = False
     if not (keep | sharp).any():  # a smooth loop: keep its first vertex as the start
         keep[0] = True
     # arc length around the loop, starting at a kept or sharp vertex
@@ -196,8 +215,8 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     breaks = []
     for i, k in enumerate(marks):
         v = order[k]
-        if keep[v]:
-            breaks.append((s[k], p[v], int(v), False))
+        if keep[v]:  # a closed pocket's start: its run is one chord, like a chamfer's
+            breaks.append((s[k], p[v], int(v), int(v) in closed))
             continue
         s_prev = s[marks[i - 1]] if i > 0 else s[marks[-1]] - total
         s_next = s[marks[i + 1]] if i + 1 < len(marks) else total + s[marks[0]]
@@ -208,7 +227,10 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
         breaks.append((sa, pa, -1, True))
         breaks.append((sb, pb, -1, False))
     # normalise positions into [0, total) and order (a chamfer may straddle the start)
-    breaks = sorted(((b[0] % total,) + b[1:] for b in breaks), key=lambda b: b[0])
+    breaks = sorted(((b[0] % total,) + b[1:] for b in breaks), key=lambda b: (b[0], not b[3]))
+    # two chamfers that meet (each reaches half the arc between them) share their point
+    breaks = [b for i, b in enumerate(breaks)
+              if i == 0 or b[0] - breaks[i - 1][0] > 1e-12 * total]
     runs = []  # (start point, its source, polyline to re-sample or None, its weights, n)
     caps = []  # (index in runs, area [m²] cut off) of each chamfer
     for i, (sa, pa, src_a, chamfer) in enumerate(breaks):
@@ -224,7 +246,11 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
             continue
         run = np.vstack([pa, _point_at(s, pts, s_in % total), pb])
         w = _weights(run, size)
-        runs.append((pa, src_a, run, w, max(1, int(round(w[2][-1])))))
+        k = max(1, int(round(w[2][-1])))
+        if k == 1 and keep_area and len(run) > 2 and abs(polygon_area(run)) > bulge * size(
+                *pb) ** 2:
+            k = 2  # one chord would drop the bulge's area: a point to move (module doc)
+        runs.append((pa, src_a, run, w, k))
     if even and sum(r[4] for r in runs) % 2:  # all quads need an even count: one more
         free = [k for k, r in enumerate(runs) if r[2] is not None]  # segment where h is
         if free:                                                     # exceeded most
@@ -253,7 +279,8 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     src = np.array(out_src, dtype=np.int64)
     src = np.where(src >= 0, orig[np.maximum(src, 0)], -1)  # indices into the given loop
     cut = int(sharp.sum())
-    return q, src, LoopReport(len(p0), len(q), cut, polygon_area(p0), polygon_area(q), dev)
+    return q, src, LoopReport(len(p0), len(q), cut, polygon_area(p0), polygon_area(q), dev,
+                              len(closed))
 
 
 def _pairs(q, other=None):

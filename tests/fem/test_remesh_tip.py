@@ -1,0 +1,193 @@
+r"""What made the baseline at 9 cells across t0 end ``distorted`` at 81 % of travel (issue 11,
+FE-remesh), each fixed and tested here against a closed form: a small void pocket between
+the workpiece and the tool closed by its chord (:func:`fem.resample.pockets`), two cut-off
+corners whose chamfers meet (the loop used to be walked twice), and the tool's mesh kept as
+it is through a remesh (:mod:`fem.remesh_keep`)."""
+
+import math
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.fem
+
+
+def _square_with_a_dent(depth=0.05, tip=None):
+    """The unit square counter-clockwise (material inside), its bottom side with a
+    triangular dent into the material between (0.4, 0) and (0.5, 0), apex (0.45, ``depth``)
+    (a pocket of the outside: the void between the chip and the rake face). Returns the
+    points and the soft (contact) flags: the dent's two ends."""
+    p = np.array([[0, 0], [0.4, 0], [0.45, depth], [0.5, 0], [1, 0], [1, 1], [0, 1]], float)
+    soft = np.zeros(len(p), bool)
+    soft[[1, 3]] = True
+    return p, soft
+
+
+def test_a_pocket_between_two_contact_nodes_is_closed_and_its_area_taken_beside_it():
+    """Exact problem: the square of :func:`_square_with_a_dent` (depth 0.05, so its area is
+    1 − ½ · 0.1 · 0.05 = 0.9975) re-sampled at h = 0.1 with the dent's ends soft-fixed. The
+    chord (0.4, 0)–(0.5, 0) is 1 h long and the apex ½ h deep: the pocket is closed (one
+    pocket, no point within 1e-9 of the apex, the two contact nodes consecutive), and the
+    runs beside it give back its area 0.0025, so the loop's area stays 0.9975 (to the
+    Newton steps' round-off, 1e-12). A bump (the apex at y = −0.05: material, not a void)
+    is not closed, nor is the pocket with ``pocket=0``, nor with a point of the tool
+    (``outside``) inside it (the workpiece wrapped around the tool's tip)."""
+    from fem.resample import polygon_area, resample_loop
+
+    p, soft = _square_with_a_dent()
+    assert polygon_area(p) == pytest.approx(0.9975, abs=1e-15)
+    q, src, rep = resample_loop(p, soft, lambda x, y: 0.1, soft=soft)
+    assert rep.pockets == 1
+    assert np.hypot(*(q - [0.45, 0.05]).T).min() > 1e-9
+    i, j = (int(np.flatnonzero(src == k)[0]) for k in (1, 3))
+    assert j == (i + 1) % len(q)
+    assert rep.area_new == pytest.approx(0.9975, abs=1e-12)
+    bump, _ = _square_with_a_dent(depth=-0.05)
+    assert resample_loop(bump, soft, lambda x, y: 0.1, soft=soft)[2].pockets == 0
+    assert resample_loop(p, soft, lambda x, y: 0.1, soft=soft, pocket=0.0)[2].pockets == 0
+    r = resample_loop(p, soft, lambda x, y: 0.1, soft=soft, outside=np.array([[0.45, 0.02]]))
+    assert r[2].pockets == 0
+    assert np.hypot(*(r[0] - [0.45, 0.05]).T).min() < 1e-12
+
+
+def test_a_pocket_longer_or_deeper_than_the_bounds_stays():
+    """The dent of :func:`_square_with_a_dent` at h = 0.05: its chord 0.1 is 2 h (> 1 h) —
+    not closed; at h = 0.1 with depth 0.06 (> ½ h) — not closed."""
+    from fem.resample import resample_loop
+
+    p, soft = _square_with_a_dent()
+    assert resample_loop(p, soft, lambda x, y: 0.05, soft=soft)[2].pockets == 0
+    p, soft = _square_with_a_dent(depth=0.06)
+    assert resample_loop(p, soft, lambda x, y: 0.1, soft=soft)[2].pockets == 0
+
+
+def test_two_cut_corners_whose_chamfers_meet_share_their_point():
+    """Exact problem: the triangle A (0, 0), B (2, 0), C (1, tan 10°) counter-clockwise,
+    angles 10°, 10°, 160° (C turns 20°: no feature), re-sampled at h = 5 with nothing fixed.
+    A and B are sharp (< 50°) and each chamfer reaches half the arc AB = 1, so both end at
+    M = (1, 0); the chamfer points 1 from A along CA and 1 from B along BC are
+    (cos 10°, sin 10°) and (2 − cos 10°, sin 10°). Without even count and area keeping the
+    loop is exactly those three points (C's run is one chord), area
+    ½ · (2 − 2 cos 10°) · sin 10°; with them it has four points, the original area
+    ½ · 2 · tan 10° to 1e-12, and does not cross itself (before the fix the two breaks at M
+    made a run around the whole loop: twice the points, 53 self-crossings in the 9-across
+    baseline's loop)."""
+    from fem.resample import crossings, polygon_area, resample_loop
+
+    t = math.radians(10.0)
+    p = np.array([[0, 0], [2, 0], [1, math.tan(t)]])
+    q, _, rep = resample_loop(p, np.zeros(3, bool), lambda x, y: 5.0, even=False,
+                              keep_area=False)
+    want = np.array([[math.cos(t), math.sin(t)], [1, 0], [2 - math.cos(t), math.sin(t)]])
+    assert rep.cut == 2 and len(q) == 3
+    assert np.hypot(*(q[:, None] - want[None]).transpose(2, 0, 1)).min(axis=1).max() < 1e-12
+    assert polygon_area(q) == pytest.approx(0.5 * (2 - 2 * math.cos(t)) * math.sin(t),
+                                            rel=1e-12)
+    q, _, rep = resample_loop(p, np.zeros(3, bool), lambda x, y: 5.0)
+    assert len(q) == 4 and not len(crossings(q))
+    assert rep.area_new == pytest.approx(math.tan(t), rel=1e-12)
+
+
+def test_the_tool_keeps_its_mesh_through_a_remesh():
+    """The baseline scene at 4 cells across t0 as built by :func:`fem.run.build`, both
+    bodies given to :func:`fem.remesh.remesh` with ``keep={TOOL}``: the new tool cells are
+    the old ones — as many, each new cell's four corners the four corners of one old tool
+    cell (to 1e-15 m) — and the clamp's facet tag holds the old clamp nodes; the workpiece
+    is meshed again (all quads, its area the old polygon's to 1e-12, re-sampling off)."""
+    from cutting import scene as sc
+    from fem import mesh as fmesh
+    from fem import remesh as R
+    from fem.run import build
+
+    scene = sc.load("baseline", ["resolution.cells_across_t0=4"])
+    m, info = build(scene)
+    body = info["body"]
+    bodies = {b: np.flatnonzero(body == b) for b in (fmesh.WORKPIECE, fmesh.TOOL)}
+    tags = {fmesh.BOTTOM: info["driven"], fmesh.CLAMP: info["clamp"]}
+    b = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags,
+                 keep={fmesh.TOOL})
+    xn, cn = b.mesh.geometry.x, np.asarray(b.mesh.geometry.dofmaps[0])
+    new_tool = b.cell_tags.indices[b.cell_tags.values == fmesh.TOOL]
+
+    def corner_sets(c):  # each cell's four corners sorted, the cells sorted: (n, 8)
+        c = np.asarray(c)[:, :, :2]
+        c = np.take_along_axis(c, np.lexsort((c[:, :, 1], c[:, :, 0]))[:, :, None], axis=1)
+        c = c.reshape(len(c), 8)
+        return c[np.lexsort(c.T[::-1])]
+
+    old = corner_sets(m.x[m.cells[bodies[fmesh.TOOL]]])
+    new = corner_sets(xn[cn[new_tool]])
+    assert new.shape == old.shape
+    assert np.abs(new - old).max() < 1e-15
+    nodes = np.unique(_facet_nodes(b, fmesh.CLAMP))
+    assert len(nodes) == len(info["clamp"])
+    dist = np.linalg.norm(xn[nodes, None, :2] - m.x[None, info["clamp"], :2], axis=2)
+    assert dist.min(axis=1).max() < 1e-15
+    work = b.cell_tags.indices[b.cell_tags.values == fmesh.WORKPIECE]
+    (loop,) = R.boundary_loops(m.x, m.cells[bodies[fmesh.WORKPIECE]],
+                               m.sign0[bodies[fmesh.WORKPIECE]])
+    pw = xn[cn[work], :2]
+    a = 0.5 * np.abs((pw[:, 1, 0] - pw[:, 2, 0]) * (pw[:, 3, 1] - pw[:, 0, 1])
+                     - (pw[:, 3, 0] - pw[:, 0, 0]) * (pw[:, 1, 1] - pw[:, 2, 1]))
+    assert a.sum() == pytest.approx(R.polygon_area(m.x[loop, :2]), rel=1e-12)
+
+
+def _facet_nodes(b, tag):
+    from dolfinx import mesh as dmesh
+
+    b.mesh.topology.create_connectivity(1, 2)
+    return dmesh.entities_to_geometry(b.mesh, 1, b.facet_tags.find(tag))
+
+
+def _square_with_a_slit(theta_deg=20.0, depth=0.5):
+    """The unit square counter-clockwise with a slit into the material from its bottom
+    side: a triangle of the outside of apex angle θ, apex (0.45, ``depth``), its mouth on
+    y = 0 centred on x = 0.45."""
+    half = depth * math.tan(math.radians(0.5 * theta_deg))
+    return np.array([[0, 0], [0.45 - half, 0], [0.45, depth], [0.45 + half, 0], [1, 0],
+                     [1, 1], [0, 1]], float)
+
+
+def test_a_narrow_slit_is_filled_at_its_end_by_the_closed_form_triangle():
+    """Exact problem: :func:`_square_with_a_slit` (θ = 20°, depth 0.5: area
+    1 − 0.5² tan 10°) re-sampled at h = 0.1, nothing fixed. The apex's interior angle is
+    340°, so the outside's 20° is below ``notch_deg`` = 50°: the apex is replaced by the
+    chord between the points d = h = 0.1 from it along the two sides, which fills the
+    triangle ½ d² sin 20° = 1.7101e-3. Without area keeping the loop's area grows by
+    exactly that (every other run is straight); with it the runs beside the chord give it
+    back and the area is the old one (1e-12). ``notch_deg=0`` keeps the apex."""
+    from fem.resample import polygon_area, resample_loop
+
+    t = math.radians(20.0)
+    p = _square_with_a_slit()
+    a0 = 1.0 - 0.25 * math.tan(0.5 * t)
+    assert polygon_area(p) == pytest.approx(a0, abs=1e-15)
+    apex = np.array([0.45, 0.5])
+    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1, keep_area=False)
+    assert rep.cut == 1 and np.hypot(*(q - apex).T).min() > 0.0999
+    d = np.hypot(*(q - apex).T)
+    assert np.sort(d)[:2] == pytest.approx([0.1, 0.1], abs=1e-12)
+    assert rep.area_new - rep.area_old == pytest.approx(0.5 * 0.01 * math.sin(t), rel=1e-9)
+    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1)
+    assert rep.area_new == pytest.approx(a0, abs=1e-12)
+    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1, notch_deg=0.0)
+    assert rep.cut == 0 and np.hypot(*(q - apex).T).min() < 1e-15
+
+
+def test_a_single_chord_that_would_cut_off_a_bulge_gets_a_point_to_keep_its_area():
+    """Exact problem: the unit square counter-clockwise with one extra vertex (0.5, −0.01)
+    on its bottom side between the fixed vertices (0.45, 0) and (0.55, 0), at h = 0.1. The
+    size field gives that run round(0.1 / 0.1) = 1 segment, whose chord would cut off the
+    bulge's 5e-4 = 0.05 h² (> ``bulge`` × h² = 1e-4): it gets two, and the loop's area
+    stays 1 + 5e-4 (1e-12); with ``bulge`` = 0.1 (a 1e-3 threshold) the chord cuts it off,
+    area 1."""
+    from fem.resample import resample_loop
+
+    p = np.array([[0, 0], [0.45, 0], [0.5, -0.01], [0.55, 0], [1, 0], [1, 1], [0, 1]])
+    fixed = np.zeros(len(p), bool)
+    fixed[[1, 3]] = True
+    q, _, rep = resample_loop(p, fixed, lambda x, y: 0.1)
+    assert rep.area_old == pytest.approx(1.0005, abs=1e-15)
+    assert rep.area_new == pytest.approx(1.0005, abs=1e-12)
+    q, _, rep = resample_loop(p, fixed, lambda x, y: 0.1, bulge=0.1)
+    assert rep.area_new == pytest.approx(1.0, abs=1e-12)
