@@ -60,6 +60,11 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 #: :func:`remesh`'s ``min_quality`` (rake0 at 6 across t0, 28 % of travel: frontal-Delaunay
 #: for quads put a 177.5° corner on the chip's free surface, 0.043; frontal-Delaunay 0.52)
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
+#: where no unsplit try reaches ``min_quality``, the re-sampled boundaries are re-sampled
+#: again at these × the size field and meshed (the interior size unchanged) before the split
+#: fallback: blossom put a 180° corner of a quad on a straight stretch of the chip's free
+#: surface (0.046, baseline at 9 across t0, 52 % of travel); at 0.8 × h it made 0.59
+RESAMPLE_RETRY = (0.8, 1.15)
 #: bodies meshed again whose interior size comes from their own boundary facets, not the
 #: size field: the tool (body 2) where it is not kept (:mod:`fem.remesh_keep`), with the fine
 #: facets of its edge (rake30-round's 4 µm where the field asks 42 µm at 6 across t0)
@@ -192,7 +197,8 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
     :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
     and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
-    tries of :data:`ATTEMPTS` are taken in turn until one's smallest scaled Jacobian reaches
+    tries of :data:`ATTEMPTS` (then at :data:`RESAMPLE_RETRY`) are taken in turn until one's
+    smallest scaled Jacobian reaches
     ``min_quality``; else the best of them is returned — the split one only where no unsplit
     one reached ``split_below`` (it doubles the cells and halves the kept boundary facets for
     good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge). ``keep``:
@@ -211,14 +217,26 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
     from .remesh_keep import kept_bodies
-    geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats,
-                         resample_opts or {}, keep)
     kept = kept_bodies(x, cells, sign0, bodies, keep, tags)
+    geometries: dict = {}
+
+    def geometry_at(f):  # the bodies' loops, re-sampled at f × the size field
+        if f not in geometries:
+            st: dict = {}
+            sz = size if f == 1.0 else (lambda px, py: f * size(px, py))
+            geometries[f] = (_geometry(x, cells, sign0, bodies, sz, tags, resample or {}, st,
+                                       resample_opts or {}, keep), st)
+        return geometries[f]
+
+    tries = [(1.0, a, sp) for a, sp in ATTEMPTS if not sp]
+    tries += [(f, a, sp) for f in (RESAMPLE_RETRY if resample else ()) for a, sp in ATTEMPTS
+              if not sp] + [(1.0, a, sp) for a, sp in ATTEMPTS if sp]
     best = None
     try:
-        for algorithm, split in ATTEMPTS:
+        for factor, algorithm, split in tries:
             if split and best is not None and best[0] >= split_below:
                 break  # an unsplit mesh good enough: the split doubles cells (module doc)
+            geometry, st = geometry_at(factor)
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
@@ -229,7 +247,7 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
                 q = comm.allreduce(float(mesh_quality(data.mesh).min(initial=np.inf)),
                                    op=MPI.MIN)
                 if best is None or q > best[0]:
-                    best = (q, MeshBundle(data.mesh, data.cell_tags, data.facet_tags))
+                    best = (q, MeshBundle(data.mesh, data.cell_tags, data.facet_tags), st)
                 if q >= min_quality:
                     break
             finally:
@@ -238,6 +256,8 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
             raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
         if not best[0] > 0.0:
             raise RuntimeError(f"remeshed cell with scaled Jacobian {best[0]:.3g} <= 0")
+        if stats is not None:
+            stats.update(best[2])
         return best[1]
     finally:
         if init_here:
@@ -248,7 +268,7 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts, keep=(
     """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
     boundary loops, re-sampled for the bodies in ``resample``; none for those in ``keep``
     (their boundaries still count as the other bodies' of a re-sampled one)."""
-    from .resample import LoopReport, crossings
+    from .resample import LoopReport, crossings, resample_safe
 
     sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
     for t, nodes in tags.items():
@@ -278,7 +298,7 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts, keep=(
                 soft = np.asarray(resample[body], dtype=bool)[loop] & ~tagged[loop]
                 # a tagged stretch keeps its ends; its inside is re-sampled like the rest
                 ends = np.array([old_tags[k] != old_tags[k - 1] for k in range(len(loop))])
-                p, _, rep = _resample_safe(p, ends | soft, soft, size, others(body),
+                p, _, rep = resample_safe(p, ends | soft, soft, size, others(body),
                                              opts.get(body, {}))
             else:
                 a = polygon_area(p)
@@ -313,41 +333,10 @@ def _facet_tags(old, old_tags, new) -> list:
     return [list(old_tags[j]) if d[i, j] <= tol else [] for i, j in enumerate(k)]
 
 
-def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
-    """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
-    where the new loop crosses itself or another body's boundary (``other`` segments) fixed
-    and the loop re-sampled again; after ``tries`` every vertex is kept (the loop only
-    untangled, :func:`fem.resample.untangle`). Crossings of ``other`` within 3 sizes of one
-    of the old loop's own (a contact penetrating by the penalty law) do not count."""
-    from .resample import crossings, resample_loop
-
-    fixed = fixed.copy()
-    hard = np.zeros(len(p), dtype=bool)  # kept near a crossing: not thinned
-    before = crossings(p, other)  # the old loop's crossings of the other body (contact)
-
-    def new_hits(q):
-        hits = crossings(q, other)
-        if len(before) and len(hits):
-            d = np.hypot(*(hits[:, None] - before[None]).transpose(2, 0, 1)).min(axis=1)
-            hits = hits[d > 3.0 * np.array([size(a, b) for a, b in hits])]
-        return np.vstack([crossings(q), hits])
-
-    for _ in range(tries):
-        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard,
-                                    outside=other[:, 0] if len(other) else None, **opts)
-        hits = new_hits(q)
-        if not len(hits):
-            return q, src, rep
-        for c in hits:
-            near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
-            fixed |= near
-            hard |= near
-    return resample_loop(p, np.ones(len(p), dtype=bool), size, **opts)
-
-
 def _build(gmsh, geometry, size, tags, algorithm, split, kept=None) -> bool:
     """The gmsh model of the bodies (the ``kept`` ones added as they are after meshing the
     others: :func:`fem.remesh_keep.add_kept`); False if the mesh holds triangles."""
+    from .remesh_flip import flip_surface
     from .remesh_keep import add_kept
 
     geo = gmsh.model.geo
@@ -391,6 +380,8 @@ def _build(gmsh, geometry, size, tags, algorithm, split, kept=None) -> bool:
     types = mesh.getElementTypes(2)
     if any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types):
         return False
+    for s in surfaces.values():  # blossom's boundary wedges (fem.remesh_flip)
+        flip_surface(gmsh, s)
     surfaces.update(add_kept(gmsh, kept or {}, lines_of_tag))
     for body, s in surfaces.items():
         gmsh.model.addPhysicalGroup(2, [s], int(body))

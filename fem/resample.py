@@ -22,12 +22,13 @@ builds the new boundary of one closed loop instead:
   ``d = h`` (the size field at the vertex, at most half the arc to the next kept or sharp
   vertex) along the boundary either side: the chord between them becomes a facet. For a
   corner between two straight facets the area removed is the triangle ``½ d² sin θ``.
-* **narrow slits filled** the same way: a vertex that is not fixed where the outside's
-  angle is below ``notch_deg`` (default ``sharp_deg``; interior angle above 310°) is
-  replaced by the chord between the points at arc distance d either side, which fills
-  ``½ d² sin θ`` (a 28° slit beside a flap of the chip's underside, baseline at 9 across
-  t0, 96 % of travel: 0.025 in every gmsh try with it kept, 0.28 with it filled). Two
-  chamfers that meet share their point.
+* **narrow slits filled** the same way, where asked (``notch_deg`` > 0; off by default): a
+  vertex that is not fixed where the outside's angle is below ``notch_deg`` is replaced by
+  the chord between the points at arc distance d either side, which fills ``½ d² sin θ``
+  (a 28° slit beside a flap of the chip's underside, baseline at 9 across t0, 96 % of
+  travel: 0.025 in every gmsh try with it kept, 0.28 with it filled; but with it on, that
+  run ended ``distorted`` at 62 % on a fold under the flank, so it is off). Two chamfers
+  that meet share their point.
 * **pockets closed**: a run between two consecutive kept contact vertices (``soft``) that
   bounds a small void of the outside — chord at most ``pocket`` × h, depth at most ½ h,
   no point of the tool in it — becomes its chord (:func:`fem.polygon.pockets`: the void trapped
@@ -149,7 +150,7 @@ def _restore_area(run, new, gain: float = 0.0):
 
 def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float = 25.0,
                   even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6,
-                  pocket: float = 1.0, outside=None, notch_deg: float | None = None,
+                  pocket: float = 1.0, outside=None, notch_deg: float = 0.0,
                   bulge: float = 0.01):
     """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
     ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
@@ -164,13 +165,14 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     by its chord has the outside's orientation) at most ``pocket`` × h long (chord) and
     ½ h deep is closed by its chord (:func:`fem.polygon.pockets`; 0: none), unless one of the points
     ``outside`` (m, 2) (the other bodies' boundary nodes: the tool) lies in the pocket.
-    ``notch_deg`` (default ``sharp_deg``): a vertex not fixed where the outside's angle is
+    ``notch_deg`` (default 0: off): a vertex not fixed where the outside's angle is
     below it (a narrow slit into the material, interior angle above 360° − it) is filled as
     a sharp corner is cut (module doc), its area taken from the runs beside it. ``bulge``:
     a run the size field gives one segment whose chord would cut off more than ``bulge`` × h²
     (the lens between the run and its chord) gets two, so that ``keep_area`` has a point to
     move (the baseline at 9 across t0 lost 0.11 % of its chip's mass at one remesh, a 0.05 h²
-    lens between two contact nodes of the rake face)."""
+    lens between two contact nodes of the rake face); it takes no cut corner's area (a
+    short run so offset made a 54° spike under the flank)."""
     p0 = np.asarray(p, dtype=float)[:, :2]
     p, orig = untangle(p0, fixed)
     n = len(p)
@@ -194,7 +196,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
             elif fixed[k] or feature[k]:
                 last = pos
     interior = np.pi - turn
-    notch = 2.0 * np.pi - interior < np.radians(sharp_deg if notch_deg is None else notch_deg)
+    notch = 2.0 * np.pi - interior < np.radians(notch_deg)
     sharp = (~fixed) & ((interior < np.radians(sharp_deg)) | notch)
     keep = fixed | (feature & ~sharp)
     closed = {} if contact is None or pocket <= 0 else pockets(p, fixed, contact & fixed,
@@ -232,6 +234,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     breaks = [b for i, b in enumerate(breaks)
               if i == 0 or b[0] - breaks[i - 1][0] > 1e-12 * total]
     runs = []  # (start point, its source, polyline to re-sample or None, its weights, n)
+    bulged = set()  # runs given a second segment for their own lens only (no caps' area)
     caps = []  # (index in runs, area [m²] cut off) of each chamfer
     for i, (sa, pa, src_a, chamfer) in enumerate(breaks):
         sb, pb, src_b, _ = breaks[(i + 1) % len(breaks)]
@@ -250,6 +253,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
         if k == 1 and keep_area and len(run) > 2 and abs(polygon_area(run)) > bulge * size(
                 *pb) ** 2:
             k = 2  # one chord would drop the bulge's area: a point to move (module doc)
+            bulged.add(len(runs))
         runs.append((pa, src_a, run, w, k))
     if even and sum(r[4] for r in runs) % 2:  # all quads need an even count: one more
         free = [k for k, r in enumerate(runs) if r[2] is not None]  # segment where h is
@@ -259,7 +263,8 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     gain = np.zeros(len(runs))  # area [m²] each run is to add: the neighbouring caps'
     for k, a in caps:
         side = [j % len(runs) for j in (k - 1, k + 1)  # runs with a point to move
-                if runs[j % len(runs)][2] is not None and runs[j % len(runs)][4] > 1]
+                if runs[j % len(runs)][2] is not None and runs[j % len(runs)][4] > 1
+                and j % len(runs) not in bulged]
         for j in side:
             gain[j] += a / len(side)
     out_p, out_src = [], []
@@ -340,3 +345,33 @@ def untangle(p, protect=None, max_knots: int = 50):
         p = np.vstack([x, p[keep]])
         idx = np.concatenate([[-1], idx[keep]])
     return p, idx
+
+
+def resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
+    """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
+    where the new loop crosses itself or another body's boundary (``other`` segments) fixed
+    and the loop re-sampled again; after ``tries`` every vertex is kept (the loop only
+    untangled, :func:`fem.resample.untangle`). Crossings of ``other`` within 3 sizes of one
+    of the old loop's own (a contact penetrating by the penalty law) do not count."""
+    fixed = fixed.copy()
+    hard = np.zeros(len(p), dtype=bool)  # kept near a crossing: not thinned
+    before = crossings(p, other)  # the old loop's crossings of the other body (contact)
+
+    def new_hits(q):
+        hits = crossings(q, other)
+        if len(before) and len(hits):
+            d = np.hypot(*(hits[:, None] - before[None]).transpose(2, 0, 1)).min(axis=1)
+            hits = hits[d > 3.0 * np.array([size(a, b) for a, b in hits])]
+        return np.vstack([crossings(q), hits])
+
+    for _ in range(tries):
+        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard,
+                                    outside=other[:, 0] if len(other) else None, **opts)
+        hits = new_hits(q)
+        if not len(hits):
+            return q, src, rep
+        for c in hits:
+            near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
+            fixed |= near
+            hard |= near
+    return resample_loop(p, np.ones(len(p), dtype=bool), size, **opts)

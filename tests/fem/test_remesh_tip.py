@@ -151,11 +151,12 @@ def _square_with_a_slit(theta_deg=20.0, depth=0.5):
 def test_a_narrow_slit_is_filled_at_its_end_by_the_closed_form_triangle():
     """Exact problem: :func:`_square_with_a_slit` (θ = 20°, depth 0.5: area
     1 − 0.5² tan 10°) re-sampled at h = 0.1, nothing fixed. The apex's interior angle is
-    340°, so the outside's 20° is below ``notch_deg`` = 50°: the apex is replaced by the
+    340°, so the outside's 20° is below ``notch_deg`` = 50° (given; the default 0 is off):
+    the apex is replaced by the
     chord between the points d = h = 0.1 from it along the two sides, which fills the
     triangle ½ d² sin 20° = 1.7101e-3. Without area keeping the loop's area grows by
     exactly that (every other run is straight); with it the runs beside the chord give it
-    back and the area is the old one (1e-12). ``notch_deg=0`` keeps the apex."""
+    back and the area is the old one (1e-12). The default keeps the apex."""
     from fem.resample import polygon_area, resample_loop
 
     t = math.radians(20.0)
@@ -163,14 +164,15 @@ def test_a_narrow_slit_is_filled_at_its_end_by_the_closed_form_triangle():
     a0 = 1.0 - 0.25 * math.tan(0.5 * t)
     assert polygon_area(p) == pytest.approx(a0, abs=1e-15)
     apex = np.array([0.45, 0.5])
-    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1, keep_area=False)
+    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1, keep_area=False,
+                              notch_deg=50.0)
     assert rep.cut == 1 and np.hypot(*(q - apex).T).min() > 0.0999
     d = np.hypot(*(q - apex).T)
     assert np.sort(d)[:2] == pytest.approx([0.1, 0.1], abs=1e-12)
     assert rep.area_new - rep.area_old == pytest.approx(0.5 * 0.01 * math.sin(t), rel=1e-9)
-    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1)
+    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1, notch_deg=50.0)
     assert rep.area_new == pytest.approx(a0, abs=1e-12)
-    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1, notch_deg=0.0)
+    q, _, rep = resample_loop(p, np.zeros(len(p), bool), lambda x, y: 0.1)
     assert rep.cut == 0 and np.hypot(*(q - apex).T).min() < 1e-15
 
 
@@ -191,3 +193,24 @@ def test_a_single_chord_that_would_cut_off_a_bulge_gets_a_point_to_keep_its_area
     assert rep.area_new == pytest.approx(1.0005, abs=1e-12)
     q, _, rep = resample_loop(p, fixed, lambda x, y: 0.1, bulge=0.1)
     assert rep.area_new == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_boundary_wedge_is_flipped_into_two_unit_squares():
+    """Exact problem: the rectangle [0, 2] × [0, 1] in two quads with nodes a (0, 0),
+    v (1, 0), b (2, 0), r (2, 1), s (1, 1), o (0, 1): the wedge W = (a, v, b, o) — v on the
+    straight bottom, in W only, W's angle there 180° (quality 0) — and P = (o, b, r, s).
+    :func:`fem.remesh_flip.flip_wedges` splits the hexagon by the diagonal v–s: the two
+    unit squares (v, b, r, s) and (s, o, a, v), quality 1 (1e-15), one flip. With
+    ``below`` = 0 (no quad below it) nothing is flipped."""
+    from fem.remesh_flip import flip_wedges, quad_quality
+
+    x = np.array([[0, 0], [1, 0], [2, 0], [2, 1], [1, 1], [0, 1]], float)
+    a, v, b, r, s, o = range(6)
+    quads = np.array([[a, v, b, o], [o, b, r, s]])
+    assert quad_quality(x, quads[0]) == pytest.approx(0.0, abs=1e-15)
+    new, flips = flip_wedges(x, quads)
+    assert flips == 1
+    assert {frozenset(map(int, q)) for q in new} == {frozenset((v, b, r, s)),
+                                                      frozenset((s, o, a, v))}
+    assert [quad_quality(x, q) for q in new] == pytest.approx([1.0, 1.0], abs=1e-15)
+    assert flip_wedges(x, quads, below=0.0)[1] == 0
