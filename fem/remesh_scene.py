@@ -16,8 +16,9 @@ The workpiece's boundary is re-sampled to the size field (the effect's ``boundar
 in contact with the tool (within :data:`CONTACT_GAP` × the fine spacing of the tool's
 boundary; thinned where they crowd) are kept, every other boundary point is new, on (or
 within the area-keeping offset of) the old boundary, and its contact is made again by the
-penalty law from its position. The tool keeps its mesh (:data:`KEEP_MESH`,
-:mod:`fem.remesh_keep`: its cells and nodes go into the new mesh as they are). The report's
+penalty law from its position. The tool is meshed again at the first remesh only (its
+boundary keeps every vertex where it turns, :data:`TOOL_RESAMPLE`) and kept from then on
+(:data:`KEEP_MESH`, :mod:`fem.remesh_keep`: its cells and nodes go in as they are). The report's
 ``boundary`` gives the area change of the re-sampling, the mass change before the per-body
 correction as a share of the chip's mass (ρ t0 V t, the material cut so far), the largest
 deviation and the corners cut.
@@ -49,8 +50,10 @@ CONTACT_GAP = 0.1
 #: faces are re-sampled — where a split fallback (fem.remesh.ATTEMPTS) had halved them, the
 #: halves stayed in every later remesh (baseline at 6 across t0: 1,450 → 15,992 cells)
 TOOL_RESAMPLE = {"feature_deg": 1.0, "sharp_deg": 0.0, "thin": 0.0}
-#: bodies whose mesh a remesh keeps as it is (:mod:`fem.remesh_keep`): the elastic tool,
-#: whose cells keep their quality; :data:`TOOL_RESAMPLE` is then unused
+#: bodies whose mesh a remesh keeps as it is (:mod:`fem.remesh_keep`) from the second remesh
+#: on: the elastic tool, whose cells keep their quality. The first remesh meshes it once (its
+#: straight faces re-sampled, :data:`TOOL_RESAMPLE`): kept from the start, its coarser
+#: initial facets at the edge raised the baseline's Fc at 6 across t0 from 125.5 to 142.4 N/mm
 KEEP_MESH = {fmesh.TOOL}
 
 
@@ -72,13 +75,13 @@ def remesh_engine(engine, accept: float | None = None):
     resample, opts = {}, {}
     if (engine.remeshing or {}).get("boundary", "resample") == "resample":
         resample[fmesh.WORKPIECE] = contact_nodes(m, bodies, CONTACT_GAP * scene.fine_spacing)
-        if fmesh.TOOL in bodies and fmesh.TOOL not in KEEP_MESH:  # only its collinear points go
+        if fmesh.TOOL in bodies:  # only its collinear points go (where it is meshed again)
             resample[fmesh.TOOL] = np.zeros(m.x.shape[0], dtype=bool)
             opts[fmesh.TOOL] = TOOL_RESAMPLE
     stats: dict = {}
     bundle = R.remesh(m.x, m.cells, m.sign0, bodies, R.size_field(scene), tags,
                       resample=resample, stats=stats, resample_opts=opts,
-                      keep={b for b in KEEP_MESH if b in bodies})
+                      keep={b for b in KEEP_MESH if b in bodies} if engine.remeshes else set())
     t_mesh = time.perf_counter() - t0
     if accept is not None and R.mesh_quality(bundle.mesh).min() < accept:
         return None

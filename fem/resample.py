@@ -49,8 +49,9 @@ overlaps), would change by the sum of these lenses. So the new interior points o
 are then moved along their normals by one offset δ that makes the signed area between the
 old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta), or, for the
 two runs beside a cut-off corner (a filled slit, a closed pocket), minus half the area
-cut off each (plus half the area filled): a run the size field gives one segment whose
-chord would cut off more than ``bulge`` × h² gets two, so it has a point to move: the loop's area is kept
+cut off each (plus half the area filled; where ``bulge`` is given, a run the size field
+gives one segment whose chord would cut off more than ``bulge`` × h² gets two, so it has a
+point to move): the loop's area is kept
 (to the three Newton steps' round-off) and the material of the cut corner moved beside it.
 The largest distance of an old vertex from the chord that replaces it plus |δ|,
 ``deviation``, bounds how far a new mesh point can lie outside the old mesh:
@@ -151,7 +152,7 @@ def _restore_area(run, new, gain: float = 0.0):
 def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float = 25.0,
                   even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6,
                   pocket: float = 1.0, outside=None, notch_deg: float = 0.0,
-                  bulge: float = 0.01):
+                  bulge: float = float("inf")):
     """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
     ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
     is the index in ``p`` of a new point that is an old vertex, −1 for a new point. ``even``:
@@ -169,6 +170,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     below it (a narrow slit into the material, interior angle above 360° − it) is filled as
     a sharp corner is cut (module doc), its area taken from the runs beside it. ``bulge``:
     a run the size field gives one segment whose chord would cut off more than ``bulge`` × h²
+    (default ∞: off; with 0.01 the 9-across baseline ended `distorted` at 52 %)
     (the lens between the run and its chord) gets two, so that ``keep_area`` has a point to
     move (the baseline at 9 across t0 lost 0.11 % of its chip's mass at one remesh, a 0.05 h²
     lens between two contact nodes of the rake face); it takes no cut corner's area (a

@@ -180,19 +180,20 @@ def test_a_single_chord_that_would_cut_off_a_bulge_gets_a_point_to_keep_its_area
     """Exact problem: the unit square counter-clockwise with one extra vertex (0.5, −0.01)
     on its bottom side between the fixed vertices (0.45, 0) and (0.55, 0), at h = 0.1. The
     size field gives that run round(0.1 / 0.1) = 1 segment, whose chord would cut off the
-    bulge's 5e-4 = 0.05 h² (> ``bulge`` × h² = 1e-4): it gets two, and the loop's area
-    stays 1 + 5e-4 (1e-12); with ``bulge`` = 0.1 (a 1e-3 threshold) the chord cuts it off,
-    area 1."""
+    bulge's 5e-4 = 0.05 h² (> ``bulge`` × h² = 1e-4 with ``bulge`` = 0.01): it gets two,
+    and the loop's area stays 1 + 5e-4 (1e-12); with ``bulge`` = 0.1 (a 1e-3 threshold) the
+    chord cuts it off, area 1 (and so with the default, off)."""
     from fem.resample import resample_loop
 
     p = np.array([[0, 0], [0.45, 0], [0.5, -0.01], [0.55, 0], [1, 0], [1, 1], [0, 1]])
     fixed = np.zeros(len(p), bool)
     fixed[[1, 3]] = True
-    q, _, rep = resample_loop(p, fixed, lambda x, y: 0.1)
+    q, _, rep = resample_loop(p, fixed, lambda x, y: 0.1, bulge=0.01)
     assert rep.area_old == pytest.approx(1.0005, abs=1e-15)
     assert rep.area_new == pytest.approx(1.0005, abs=1e-12)
     q, _, rep = resample_loop(p, fixed, lambda x, y: 0.1, bulge=0.1)
     assert rep.area_new == pytest.approx(1.0, abs=1e-12)
+    assert resample_loop(p, fixed, lambda x, y: 0.1)[2].area_new == pytest.approx(1.0, abs=1e-12)
 
 
 def test_a_boundary_wedge_is_flipped_into_two_unit_squares():
