@@ -21,13 +21,16 @@ def cutbench(*args):
 
 def test_run_with_remeshing_reports_its_remeshes(tmp_path):
     """Exact problem: the baseline at 4 cells across t0 (cut_line, element deletion off), cut
-    for 0.005 in (7624 steps; the chip starts to form, Fc ≈ 116 N/mm), remeshed every 2000
-    steps (``fem.effects.remeshing.every``), with the quality trigger at its default 0.2. The
-    quality stays above 0.5 over this travel, so only the step rule fires, before steps 2000,
-    4000 and 6000: 3 remeshes.
+    for 0.005 in (the chip starts to form), remeshed every 2000 steps
+    (``fem.effects.remeshing.every``), with the quality trigger at its default 0.2. The step
+    rule fires before each multiple of 2000 steps (3 of them in the 7624 steps the run took
+    while the tool was meshed again at every remesh; with the tool kept from the second remesh
+    on, fem.remesh_scene.KEEP_MESH, the run takes 8270 steps: 4, and the quality rule fires
+    once, at step 7871, where a cell fell below 0.2).
 
-    Checks: status complete. The summary's ``remeshing`` has 3 events at exactly those steps,
-    each bringing the quality to a fresh gmsh mesh's (> 0.35). Its transfer energy equals the
+    Checks: status complete. The summary's ``remeshing`` has one event at each multiple of
+    2000 steps, every other event had a quality below the threshold before it, and each
+    brings the quality to a fresh gmsh mesh's (> 0.35). Its transfer energy equals the
     energy term ``remesh`` (part of 'other') and the sum of the events' ``energy_lost``. That
     energy is below 1 % of the external work, and each transfer's mass change (before the
     per-body correction) is below 1e-3 (the issue's limit on mass). No mass is lost, the
@@ -42,8 +45,10 @@ def test_run_with_remeshing_reports_its_remeshes(tmp_path):
     assert s["status"] == "complete"
     rm = s["remeshing"]
     n = (s["steps"] - 1) // EVERY
-    assert n == 3 and rm["remeshes"] == n and len(rm["events"]) == n
-    assert [e["step"] for e in rm["events"]] == [EVERY * (k + 1) for k in range(n)]
+    assert n >= 3 and rm["remeshes"] == len(rm["events"])
+    steps = [e["step"] for e in rm["events"]]
+    assert [k for k in steps if k % EVERY == 0] == [EVERY * (k + 1) for k in range(n)]
+    assert all(e["quality_before"] < 0.2 for e in rm["events"] if e["step"] % EVERY)
     assert all(e["quality_after"] > 0.35 for e in rm["events"])
     assert rm["transfer_energy"] == s["energy"]["remesh"]
     assert rm["transfer_energy"] == pytest.approx(sum(e["energy_lost"] for e in rm["events"]),
