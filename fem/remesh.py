@@ -15,8 +15,8 @@ r"""Remeshing of the FE model's bodies (issue 11, FE-remesh): quality, boundary,
 * :func:`size_field` — the scene's graded size: :meth:`cutting.scene.Resolution.spacing_at`
   (the same bands as :mod:`fem.mesh` and the SPH spacing; the function is reused, not copied)
   and the fine spacing within ``t0`` of the tool's sharp corner (the field follows the edge).
-* :func:`remesh` — each body meshed again by gmsh from its boundary polygon, one gmsh line
-  per facet, transfinite with its two end nodes (no node added on it). By default **every
+* :func:`remesh` — each body (but ``keep``: :mod:`fem.remesh_keep`) meshed again by gmsh
+  from its boundary polygon, one gmsh line per facet, transfinite with its two end nodes. By default **every
   current boundary node is kept** (the new boundary *is* the old polygon: area to round-off,
   the clamp corners kept); with ``resample`` a body's loops are first re-sampled
   (:func:`fem.resample.resample_loop`: runs between kept vertices to the size field, sharp
@@ -60,10 +60,16 @@ GMSH_OPTIONS: dict = {"Mesh.Smoothing": 5}  # Laplacian smoothing passes: blosso
 #: :func:`remesh`'s ``min_quality`` (rake0 at 6 across t0, 28 % of travel: frontal-Delaunay
 #: for quads put a 177.5° corner on the chip's free surface, 0.043; frontal-Delaunay 0.52)
 ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
-#: bodies whose interior size comes from their own boundary facets (gmsh's extension from the
-#: boundary), not from the size field: the tool (body 2), which is never re-sampled and keeps
-#: the fine facets of its edge (rake30-round's 4 µm ones, where the field asks 42 µm at 6
-#: across t0: blossom then left triangles in every unsplit try)
+#: where no unsplit try reaches ``min_quality``, the re-sampled boundaries are re-sampled
+#: again at these × the size field and meshed (the interior size unchanged) before the split
+#: fallback: blossom put a 180° corner of a quad on a straight stretch of the chip's free
+#: surface (0.046, baseline at 9 across t0, 52 % of travel); at 0.8 × h it made 0.59
+RESAMPLE_RETRY = (0.8, 1.15)
+#: quads below this quality with a boundary wedge are flipped (fem.remesh_flip; 0: none)
+FLIP_BELOW = 0.0  # off by default (no run needed it to go on); 0.3 to flip
+#: bodies meshed again whose interior size comes from their own boundary facets, not the
+#: size field: the tool (body 2) where it is not kept (:mod:`fem.remesh_keep`), with the fine
+#: facets of its edge (rake30-round's 4 µm where the field asks 42 µm at 6 across t0)
 BOUNDARY_SIZED: set = {TOOL}
 #: dolfinx quad corners (0,0), (1,0), (0,1), (1,1): the two neighbours of each corner
 _NEIGHBOURS = ((0, 1, 2), (1, 3, 0), (3, 2, 1), (2, 0, 3))
@@ -182,7 +188,7 @@ def size_field(scene):
 def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
            comm=None, *, resample: dict | None = None, stats: dict | None = None,
            min_quality: float = 0.3, split_below: float = 0.25,
-           resample_opts: dict | None = None) -> MeshBundle:
+           resample_opts: dict | None = None, keep=()) -> MeshBundle:
     """A new all-quad dolfinx mesh of the bodies ``{body tag: cell indices}`` (their current
     boundaries on the coordinates ``x``, cells ``cells`` (nc, 4), orientation ``sign0``);
     ``size(x, y)`` the target spacing; ``tags`` ``{facet tag: node set}`` (module doc).
@@ -193,10 +199,13 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     others keep every boundary node. ``stats`` (a dict, filled in): per body the loops'
     :class:`fem.resample.LoopReport` (``"loops"``), the area change [m²] ``"area_change"``
     and the largest chord deviation [m] ``"deviation"`` (0 without re-sampling). The gmsh
-    tries of :data:`ATTEMPTS` are taken in turn until one's smallest scaled Jacobian reaches
+    tries of :data:`ATTEMPTS` (then at :data:`RESAMPLE_RETRY`) are taken in turn until one's
+    smallest scaled Jacobian reaches
     ``min_quality``; else the best of them is returned — the split one only where no unsplit
     one reached ``split_below`` (it doubles the cells and halves the kept boundary facets for
-    good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge)."""
+    good: rake-30 at 6 across t0 ended up with 9.7 µm facets on its driven edge). ``keep``:
+    bodies whose cells go into the new mesh as they are (:mod:`fem.remesh_keep`: the
+    tool), their tagged boundary facets with their tags."""
     import gmsh
     from mpi4py import MPI
 
@@ -209,24 +218,38 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
     if init_here:
         gmsh.initialize(interruptible=False)
     gmsh.option.setNumber("General.Terminal", 0)
-    geometry = _geometry(x, cells, sign0, bodies, size, tags, resample or {}, stats,
-                         resample_opts or {})
+    from .remesh_keep import kept_bodies
+    kept = kept_bodies(x, cells, sign0, bodies, keep, tags)
+    geometries: dict = {}
+
+    def geometry_at(f):  # the bodies' loops, re-sampled at f × the size field
+        if f not in geometries:
+            st: dict = {}
+            sz = size if f == 1.0 else (lambda px, py: f * size(px, py))
+            geometries[f] = (_geometry(x, cells, sign0, bodies, sz, tags, resample or {}, st,
+                                       resample_opts or {}, keep), st)
+        return geometries[f]
+
+    tries = [(1.0, a, sp) for a, sp in ATTEMPTS if not sp]
+    tries += [(f, a, sp) for f in (RESAMPLE_RETRY if resample else ()) for a, sp in ATTEMPTS
+              if not sp] + [(1.0, a, sp) for a, sp in ATTEMPTS if sp]
     best = None
     try:
-        for algorithm, split in ATTEMPTS:
+        for factor, algorithm, split in tries:
             if split and best is not None and best[0] >= split_below:
                 break  # an unsplit mesh good enough: the split doubles cells (module doc)
+            geometry, st = geometry_at(factor)
             gmsh.model.add("cutbench-remesh")
             try:
                 if comm.rank == 0:
-                    ok = _build(gmsh, geometry, size, tags, algorithm, split)
+                    ok = _build(gmsh, geometry, size, tags, algorithm, split, kept)
                     if not ok:
                         continue
                 data = dgmsh.model_to_mesh(gmsh.model, comm, 0, gdim=2)
                 q = comm.allreduce(float(mesh_quality(data.mesh).min(initial=np.inf)),
                                    op=MPI.MIN)
                 if best is None or q > best[0]:
-                    best = (q, MeshBundle(data.mesh, data.cell_tags, data.facet_tags))
+                    best = (q, MeshBundle(data.mesh, data.cell_tags, data.facet_tags), st)
                 if q >= min_quality:
                     break
             finally:
@@ -235,16 +258,19 @@ def remesh(x, cells, sign0, bodies: dict, size, tags: dict | None = None,
             raise RuntimeError("gmsh left triangles in the remeshed quad mesh")
         if not best[0] > 0.0:
             raise RuntimeError(f"remeshed cell with scaled Jacobian {best[0]:.3g} <= 0")
+        if stats is not None:
+            stats.update(best[2])
         return best[1]
     finally:
         if init_here:
             gmsh.finalize()
 
 
-def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
+def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts, keep=()):
     """``{body: [(points (k, 2), facet tags [[tag, ...] per facet]) per loop]}``: each body's
-    boundary loops, re-sampled for the bodies in ``resample``."""
-    from .resample import LoopReport, crossings
+    boundary loops, re-sampled for the bodies in ``resample``; none for those in ``keep``
+    (their boundaries still count as the other bodies' of a re-sampled one)."""
+    from .resample import LoopReport, crossings, resample_safe
 
     sets = {t: np.zeros(x.shape[0], dtype=bool) for t in tags}
     for t, nodes in tags.items():
@@ -262,6 +288,8 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
         return x[seg][..., :2]
 
     for body, sel in bodies.items():
+        if body in keep:
+            continue
         sel = np.asarray(sel, dtype=np.int64)
         out[body] = []
         for loop in boundary_loops(x, cells[sel], sign0[sel]):
@@ -272,7 +300,7 @@ def _geometry(x, cells, sign0, bodies, size, tags, resample, stats, opts):
                 soft = np.asarray(resample[body], dtype=bool)[loop] & ~tagged[loop]
                 # a tagged stretch keeps its ends; its inside is re-sampled like the rest
                 ends = np.array([old_tags[k] != old_tags[k - 1] for k in range(len(loop))])
-                p, _, rep = _resample_safe(p, ends | soft, soft, size, others(body),
+                p, _, rep = resample_safe(p, ends | soft, soft, size, others(body),
                                              opts.get(body, {}))
             else:
                 a = polygon_area(p)
@@ -307,39 +335,12 @@ def _facet_tags(old, old_tags, new) -> list:
     return [list(old_tags[j]) if d[i, j] <= tol else [] for i, j in enumerate(k)]
 
 
-def _resample_safe(p, fixed, soft, size, other, opts, tries: int = 4):
-    """:func:`fem.resample.resample_loop`, with the old vertices within 3 sizes of a point
-    where the new loop crosses itself or another body's boundary (``other`` segments) fixed
-    and the loop re-sampled again; after ``tries`` every vertex is kept (the loop only
-    untangled, :func:`fem.resample.untangle`). Crossings of ``other`` within 3 sizes of one
-    of the old loop's own (a contact penetrating by the penalty law) do not count."""
-    from .resample import crossings, resample_loop
+def _build(gmsh, geometry, size, tags, algorithm, split, kept=None) -> bool:
+    """The gmsh model of the bodies (the ``kept`` ones added as they are after meshing the
+    others: :func:`fem.remesh_keep.add_kept`); False if the mesh holds triangles."""
+    from .remesh_flip import flip_surface
+    from .remesh_keep import add_kept
 
-    fixed = fixed.copy()
-    hard = np.zeros(len(p), dtype=bool)  # kept near a crossing: not thinned
-    before = crossings(p, other)  # the old loop's crossings of the other body (contact)
-
-    def new_hits(q):
-        hits = crossings(q, other)
-        if len(before) and len(hits):
-            d = np.hypot(*(hits[:, None] - before[None]).transpose(2, 0, 1)).min(axis=1)
-            hits = hits[d > 3.0 * np.array([size(a, b) for a, b in hits])]
-        return np.vstack([crossings(q), hits])
-
-    for _ in range(tries):
-        q, src, rep = resample_loop(p, fixed, size, soft=soft & ~hard, **opts)
-        hits = new_hits(q)
-        if not len(hits):
-            return q, src, rep
-        for c in hits:
-            near = np.hypot(*(p - c).T) < 3.0 * size(c[0], c[1])
-            fixed |= near
-            hard |= near
-    return resample_loop(p, np.ones(len(p), dtype=bool), size, **opts)
-
-
-def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
-    """The gmsh model of the bodies; False if the mesh holds triangles (blossom only)."""
     geo = gmsh.model.geo
     lines_of_tag: dict[int, list[int]] = {t: [] for t in tags}
     surfaces = {}
@@ -377,11 +378,16 @@ def _build(gmsh, geometry, size, tags, algorithm, split) -> bool:
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     for key, val in GMSH_OPTIONS.items():
         gmsh.option.setNumber(key, val)
+    mesh.generate(2)
+    types = mesh.getElementTypes(2)
+    if any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types):
+        return False
+    for s in surfaces.values():  # blossom's boundary wedges (fem.remesh_flip)
+        flip_surface(gmsh, s, FLIP_BELOW)
+    surfaces.update(add_kept(gmsh, kept or {}, lines_of_tag))
     for body, s in surfaces.items():
         gmsh.model.addPhysicalGroup(2, [s], int(body))
     for t, lns in lines_of_tag.items():
         if lns:
             gmsh.model.addPhysicalGroup(1, lns, int(t))
-    mesh.generate(2)
-    types = mesh.getElementTypes(2)
-    return not any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types)
+    return True
