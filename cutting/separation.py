@@ -19,11 +19,11 @@ A scene names its model in ``[separation]`` (shared) and may override it per met
   spacings of the tool, so the crack tip stays at the cutting edge (:mod:`sph.tearing`). FE: a
   Q1 mesh cannot open between cells without node splitting or remeshing, so the parting row's
   cells die as with ``cut_line`` — that row is the FE crack; the cells above and below keep
-  their strength either way. Against ``cut_line`` (whose SPH torn rows become the chip's
-  underside, layers without shear on which the chip slides, the force switching between two
-  states: ``notes/issue10_window.md``) it gives one chip and no switching, but its force falls
-  20 % from 9 to 12 across t0 and depends on ``zone`` (``notes/crack_model.md``): not a
-  built-in default.
+  their strength either way. The built-in SPH default: against ``cut_line`` (whose SPH torn
+  rows become the chip's underside, layers without shear on which the chip slides, the force
+  switching between two states: ``notes/issue10_window.md``) it gives one chip, no switching,
+  and the force of FE-remesh within 3 % at 6, 9 and 12 across t0; both fall ~20 % from 9 to 12
+  and the SPH force depends on ``zone`` (``notes/crack_model.md``).
 * ``none`` — kinematic separation: no failure criterion at all; particles the tool wedges apart
   beyond the kernel support simply stop interacting (the ETH IWF SPH cutting codes work so).
   SPH only: an FE mesh cannot part without deleting cells or remeshing, so the FE method refuses

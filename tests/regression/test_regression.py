@@ -10,6 +10,12 @@ Re-pinned with issue 9 (one contact law, one run driver): SPH baseline Fc 90.76 
 that sticks (the rate-regularised law crept in stick); FE Fc 78.92 → 79.06 kN/m (+0.19 %)
 because the history gained its t = 0 row, which moves where the steady window may start.
 
+Re-pinned with issue 10's ``crack`` default: the SPH ``baseline`` case runs ``crack`` at 6 across
+t0 over the scene's whole travel (at 4 across its force still rises at 5 t0, and at 2 t0 at 6:
+a third of the travel has no steady window); the former
+``cut_line`` case stays as ``sph-baseline-cut_line``, its pin unchanged (the ``cut_line`` path is
+bit for bit what it was).
+
 Tolerances: steady Fc and Ft within 3 % of the pinned Fc (the drift-test window mean of a
 noisy signal moves by about 1 % between thread counts), mass lost and particle/cell counts
 exact, status exact.
@@ -25,17 +31,19 @@ from studies.base import LEVEL_OVERRIDES
 
 EXPECTED = Path(__file__).parent / "expected.json"
 CASES = {
-    "sph-baseline": ("sph", "baseline"),
-    "fem-fig2-low": ("fem", "fig2-death-low"),
+    "sph-baseline": ("sph", "baseline", ("resolution.cells_across_t0=6",
+                                         "process.travel=0.06 in")),
+    "sph-baseline-cut_line": ("sph", "baseline", ('separation.model="cut_line"',)),
+    "fem-fig2-low": ("fem", "fig2-death-low", ()),
 }
 
 
 def run_case(name, out: Path) -> dict:
     from studies.run import run_scene
 
-    method, scene = CASES[name]
+    method, scene, extra = CASES[name]
     s = sc.load(scene, [*LEVEL_OVERRIDES["quick"], "resolution.cells_across_t0=4",
-                        "process.travel=0.03 in", "outputs.frames=2"])
+                        "process.travel=0.03 in", "outputs.frames=2", *extra])
     summ = run_scene(s, method, out, progress=False)
     st = summ.get("steady") or {}
     return {"status": summ["status"], "Fc": st.get("Fc"), "Ft": st.get("Ft"),

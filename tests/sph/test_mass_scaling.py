@@ -9,6 +9,9 @@ grow with f (:mod:`sph.physics`, :mod:`sph.smoothing`); inertia itself is small 
 (ρ f V²/σ_y ≤ 0.023). Asserted: each steady Fc (drift test, :mod:`cutting.steady`) within 5 %
 of the f = 1 value, and f = 25 within 5 % of f = 1 (the separation issue's acceptance figure;
 measured 96.9 / 96.0 / 95.4 N/mm). Before the fix the same comparison was 88.9 vs 104.6 N/mm.
+The separation model is set to ``cut_line`` here, the model this problem was written for; the
+built-in default is now ``crack``, whose single runs at 6 across t0 give 130.6 / 122.5 / 137.5
+N/mm (f = 1 / 4 / 25, +5.3 %; realisation spread at 9 across ±4 %: ``notes/crack_model.md``).
 """
 
 import pytest
@@ -21,7 +24,8 @@ FACTORS = (1, 4, 25)
 
 def _fc(f, tmp_path):
     ms = "effects.mass_scaling=false" if f == 1 else f"effects.mass_scaling={{factor = {f}}}"
-    scene = cutting.load("baseline", ["resolution.cells_across_t0=6", ms, "outputs.frames=2"])
+    scene = cutting.load("baseline", ["resolution.cells_across_t0=6", ms, "outputs.frames=2",
+                                      'separation.model="cut_line"'])
     s = run(scene, tmp_path / f"f{f}", progress=False)
     assert s["status"] == "complete", s.get("error")
     assert s["steady"] is not None, "no steady window"
