@@ -161,7 +161,14 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
                 b10 -= Vj * ey * F * ex
                 b11 -= Vj * ey * F * ey
             det = b00 * b11 - b01 * b10
-            if det > 1.0e-2:  # well-supported particle: C = B^{-T}; else no correction
+            # well-supported particle: C = B^{-T}; else no correction. With a crack (side set)
+            # also none on an open crack face, and none below a half support (det B ≈ 1/4 at
+            # a straight free edge): a particle the crack leaves with a few neighbours at the
+            # tool's edge otherwise took a large C, and its step became unstable
+            ok = det > 1.0e-2
+            if side is not None:
+                ok = det > 0.2 and ncut == 0
+            if ok:
                 c00 = b11 / det
                 c01 = -b10 / det
                 c10 = -b01 / det

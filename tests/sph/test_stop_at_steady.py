@@ -9,6 +9,9 @@ the whole travel (0.7 standard errors apart). Asserted: it stops no earlier than
 before the end; ``travel_saved`` is the travel it did not run; its history is the first rows
 of the full run's, bit for bit (the rule only ends the run; the steps are the same); its steady
 Fc lies within two combined standard errors √(se_stop² + se_full²) of the full run's.
+The separation model is set to ``cut_line``, the model this run was measured with: with the
+built-in ``crack`` this run does not stop within its 6 t0 (the rule is never met; at 4 across
+the crack force still rises at 5 t0, ``tests/regression``).
 """
 
 import numpy as np
@@ -22,6 +25,7 @@ from cutting.stop import chip_formed_travel
 def _scene(on: bool):
     return sc.load("baseline-rigid", ["resolution.cells_across_t0=3",
                                       "effects.mass_scaling={factor = 25}", "outputs.frames=4",
+                                      'separation.model="cut_line"',
                                       f"outputs.stop_at_steady={'true' if on else 'false'}"])
 
 
