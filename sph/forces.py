@@ -50,6 +50,20 @@ def stress_matrix(sig, rho, C, A, R, as_eps):
             R[i, 2] = (r1 - r2) * st * ct
 
 
+@njit(cache=True)
+def monaghan_q(i, j, v, ex, ey, r2, hij, c0, rho, mass, av):
+    """Monaghan's pair term ``m_i m_j Π_ij`` of :func:`internal_force` (0 unless the pair
+    approaches): ``Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄``, ``μ_ij = h_ij v_ij·x_ij / (r² + 0.01 h_ij²)``
+    with the true masses, density and wave speed ``c0``."""
+    vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
+    if vr >= 0.0:
+        return 0.0
+    mu = hij * vr / (r2 + 0.01 * hij * hij)
+    cij = 0.5 * (c0[i] + c0[j])
+    rij = 0.5 * (rho[i] + rho[j])
+    return mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
+
+
 @njit(cache=True, parallel=True)
 def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
                    as_wdp, other_w, dt, pcn=None, pplus=None):
@@ -96,14 +110,9 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
             fx += VV * ((a00 + A[j, 0]) * gx + (a01 + A[j, 1]) * gy)
             fy += VV * ((a10 + A[j, 2]) * gx + (a11 + A[j, 3]) * gy)
             if av is not None:
-                vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
-                if vr < 0.0:
-                    mu = hij * vr / (r2 + 0.01 * hij * hij)
-                    cij = 0.5 * (c0[i] + c0[j])
-                    rij = 0.5 * (rho[i] + rho[j])
-                    q = mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
-                    fvx -= q * gx
-                    fvy -= q * gy
+                q = monaghan_q(i, j, v, ex, ey, r2, hij, c0, rho, mass, av)
+                fvx -= q * gx
+                fvy -= q * gy
             if R is not None:
                 if r2 > 0.0:
                     rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
@@ -130,14 +139,9 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
                     fpx += q * ex
                     fpy += q * ey
                 if av is not None:
-                    vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
-                    if vr < 0.0:
-                        mu = hij * vr / (r2 + 0.01 * hij * hij)
-                        cij = 0.5 * (c0[i] + c0[j])
-                        rij = 0.5 * (rho[i] + rho[j])
-                        q = mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
-                        fvx -= q * F * ex
-                        fvy -= q * F * ey
+                    q = monaghan_q(i, j, v, ex, ey, r2, hij, c0, rho, mass, av)
+                    fvx -= q * F * ex
+                    fvy -= q * F * ey
             fx += fpx
             fy += fpy
             other_w[i] -= (fpx * v[i, 0] + fpy * v[i, 1]) * dt
