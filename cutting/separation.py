@@ -108,6 +108,18 @@ def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -
                          "cannot part without deleting cells or remeshing): use 'material' or "
                          "'cut_line'", key=f"{key}.model", file=file)
     on = [c for c in CRITERIA if c in effects]
+    if sep.model == "crack" and method == "sph":
+        # passes that read the full neighbour list would see the pairs across the open crack
+        if "particle_shifting" in effects:
+            raise SceneError("'crack' opens pairs across the cut line, but particle shifting "
+                             "reads every neighbour (it would shift across the crack): switch "
+                             "particle_shifting off or choose 'cut_line'", key=f"{key}.model",
+                             file=file)
+        if (effects.get("failure") or {}).get("stress") == "kernel_average":
+            raise SceneError("'crack' reads the torn particle's own stress: the failure "
+                             "effect's stress = 'kernel_average' would average across the "
+                             "crack; leave it out or choose 'cut_line'", key=f"{key}.model",
+                             file=file)
     if m.locus == "nowhere" and on:
         raise SceneError(f"'none' is kinematic separation, but the {method} method has the "
                          f"failure criterion {', '.join(on)} switched on: switch it off "

@@ -74,12 +74,14 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
     Pairs and kernel values: the step's pair geometry of :func:`velocity_gradient`.
 
     Pairs across an open crack (``pcn`` not None, :func:`sph.physics.velocity_gradient`)
-    carry neither shear nor tension: the crack faces touch frictionlessly through the
-    compressive pressure alone, ``m_i dv_i/dt ∋ −V_i V_j (p⁺_i + p⁺_j) ∇_i W_ij`` (``pplus``
-    (n,) = ⟨−tr σ/3⟩, the uncorrected gradient: a central force, so linear and angular
-    momentum are kept), plus the same Monaghan viscosity on approach. Those pairs take no part
-    in L, so the work of that pressure is not stress work: it goes to other_w (what the faces
-    store while pressed together and give back as they part)."""
+    carry neither shear nor tension: the crack faces act on each other frictionlessly through
+    the compressive pressure alone, ``m_i dv_i/dt ∋ −V_i V_j (p⁺_i + p⁺_j) ∇_i W_ij``
+    (``pplus`` (n,) = ⟨−tr σ/3⟩, the uncorrected gradient: a central force, so linear and
+    angular momentum are kept), plus the same Monaghan viscosity on approach. The pressure acts
+    on every pair across the crack inside the kernel support (2 h_ij ≈ 2.6 spacings), not only
+    on faces in contact: compressed faces near the tool push apart while a gap opens (review,
+    not changed: the measured runs of notes/crack_model.md use this law). Those pairs take no
+    part in L, so the work of that pressure is not stress work: it goes to other_w."""
     n = x.shape[0]
     cap = pj.shape[1]
     for i in prange(n):

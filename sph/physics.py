@@ -95,8 +95,9 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
     pairs of equal h (then ``h_ij = h_i`` exactly): two divisions a pair fewer, same bits.
 
     Parted pairs (the ``crack`` separation model, :mod:`sph.tearing`; None
-    otherwise): ``side`` (n,) int8 the side of the cut line a particle started on (+1 / −1, 0
-    off the workpiece), ``parted`` (n,) uint8 the torn locus particles; a pair with
+    otherwise): ``side`` (n,) int8 the side of the cut line a particle belongs to (+1 / −1, 0
+    off the workpiece: where it started, or where it was when it parted), ``parted`` (n,) uint8
+    the torn locus particles; a pair with
     ``side_i ≠ side_j`` and ``parted_i or parted_j`` is across an open crack. Such pairs take no
     part in L, C or S (nor in any later pass that reads ``pj[i, :pn[i]]``): they are stored from
     the end of the buffers, ``pj[i, cap − 1 − c]`` for ``c < pcn[i]``, where
@@ -162,9 +163,10 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
                 b11 -= Vj * ey * F * ey
             det = b00 * b11 - b01 * b10
             # well-supported particle: C = B^{-T}; else no correction. With a crack (side set)
-            # also none on an open crack face, and none below a half support (det B ≈ 1/4 at
-            # a straight free edge): a particle the crack leaves with a few neighbours at the
-            # tool's edge otherwise took a large C, and its step became unstable
+            # also none on an open crack face, and, for every particle, none below a half
+            # support (det B ≈ 1/4 at a straight free edge): a particle the crack leaves with
+            # a few neighbours at the tool's edge otherwise took a large C, and its step
+            # became unstable
             ok = det > 1.0e-2
             if side is not None:
                 ok = det > 0.2 and ncut == 0

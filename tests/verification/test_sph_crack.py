@@ -179,3 +179,17 @@ def test_crack_is_a_separation_model_of_both_methods():
     with pytest.raises(SceneError) as e:
         sc.load("baseline", ['separation={model = "crack", zone = 0}'])
     assert e.value.key == "separation.zone"
+
+
+@pytest.mark.parametrize("extra", ["sph.effects.particle_shifting=true",
+                                   'effects.failure={stress = "kernel_average"}'])
+def test_crack_refuses_the_passes_that_would_read_across_it(extra):
+    """Particle shifting and the kernel-averaged tearing stress read every neighbour, the
+    pairs across the open crack too: with ``crack`` they are refused, one SceneError naming
+    the separation key; with ``cut_line`` they are accepted."""
+    from cutting import scene as sc
+    from cutting.errors import SceneError
+    with pytest.raises(SceneError, match="crack") as e:
+        sc.load("baseline", [extra]).check_method("sph")
+    assert e.value.key == "separation.model"
+    sc.load("baseline", [extra, 'separation.model="cut_line"']).check_method("sph")
