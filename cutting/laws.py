@@ -183,8 +183,7 @@ def failed_friction_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G, mu, tau
     Returns ``(σxx, σyy, σzz, σxy, Δw)`` with ``Δw = s:(s* − s)/(2G) = β(1 − β) J2*/G`` [J/m³] the
     work dissipated by the return (β = τ_cap/√J2* ≤ 1), exact for this backward-Euler return.
     """
-    pm = min((sxx + syy + szz) / 3.0, 0.0) + (lam + 2.0 * G / 3.0) * (dexx + deyy)
-    pm = min(pm, 0.0)
+    pm = failed_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)[0]
     txx, tyy, tzz, txy = elastic_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G)
     pt = (txx + tyy + tzz) / 3.0
     dx = txx - pt

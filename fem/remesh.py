@@ -65,8 +65,6 @@ ATTEMPTS = ((8, False), (6, False), (5, False), (8, True))
 #: fallback: blossom put a 180° corner of a quad on a straight stretch of the chip's free
 #: surface (0.046, baseline at 9 across t0, 52 % of travel); at 0.8 × h it made 0.59
 RESAMPLE_RETRY = (0.8, 1.15)
-#: quads below this quality with a boundary wedge are flipped (fem.remesh_flip; 0: none)
-FLIP_BELOW = 0.0  # off by default (no run needed it to go on); 0.3 to flip
 #: bodies meshed again whose interior size comes from their own boundary facets, not the
 #: size field: the tool (body 2) where it is not kept (:mod:`fem.remesh_keep`), with the fine
 #: facets of its edge (rake30-round's 4 µm where the field asks 42 µm at 6 across t0)
@@ -338,7 +336,6 @@ def _facet_tags(old, old_tags, new) -> list:
 def _build(gmsh, geometry, size, tags, algorithm, split, kept=None) -> bool:
     """The gmsh model of the bodies (the ``kept`` ones added as they are after meshing the
     others: :func:`fem.remesh_keep.add_kept`); False if the mesh holds triangles."""
-    from .remesh_flip import flip_surface
     from .remesh_keep import add_kept
 
     geo = gmsh.model.geo
@@ -382,8 +379,6 @@ def _build(gmsh, geometry, size, tags, algorithm, split, kept=None) -> bool:
     types = mesh.getElementTypes(2)
     if any(mesh.getElementProperties(t)[0].startswith("Triangle") for t in types):
         return False
-    for s in surfaces.values():  # blossom's boundary wedges (fem.remesh_flip)
-        flip_surface(gmsh, s, FLIP_BELOW)
     surfaces.update(add_kept(gmsh, kept or {}, lines_of_tag))
     for body, s in surfaces.items():
         gmsh.model.addPhysicalGroup(2, [s], int(body))

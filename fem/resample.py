@@ -22,13 +22,7 @@ builds the new boundary of one closed loop instead:
   ``d = h`` (the size field at the vertex, at most half the arc to the next kept or sharp
   vertex) along the boundary either side: the chord between them becomes a facet. For a
   corner between two straight facets the area removed is the triangle ``½ d² sin θ``.
-* **narrow slits filled** the same way, where asked (``notch_deg`` > 0; off by default): a
-  vertex that is not fixed where the outside's angle is below ``notch_deg`` is replaced by
-  the chord between the points at arc distance d either side, which fills ``½ d² sin θ``
-  (a 28° slit beside a flap of the chip's underside, baseline at 9 across t0, 96 % of
-  travel: 0.025 in every gmsh try with it kept, 0.28 with it filled; but with it on, that
-  run ended ``distorted`` at 62 % on a fold under the flank, so it is off). Two chamfers
-  that meet share their point.
+  Two chamfers that meet share their point.
 * **pockets closed**: a run between two consecutive kept contact vertices (``soft``) that
   bounds a small void of the outside — chord at most ``pocket`` × h, depth at most ½ h,
   no point of the tool in it — becomes its chord (:func:`fem.polygon.pockets`: the void trapped
@@ -48,10 +42,8 @@ convex stretch and add a sliver outside each concave one: the area, and with it 
 overlaps), would change by the sum of these lenses. So the new interior points of each run
 are then moved along their normals by one offset δ that makes the signed area between the
 old and the new polyline zero (``keep_area``; δ is a fraction of the sagitta), or, for the
-two runs beside a cut-off corner (a filled slit, a closed pocket), minus half the area
-cut off each (plus half the area filled; where ``bulge`` is given, a run the size field
-gives one segment whose chord would cut off more than ``bulge`` × h² gets two, so it has a
-point to move): the loop's area is kept
+two runs beside a cut-off corner (or a closed pocket), minus half the area
+cut off each: the loop's area is kept
 (to the three Newton steps' round-off) and the material of the cut corner moved beside it.
 The largest distance of an old vertex from the chord that replaces it plus |δ|,
 ``deviation``, bounds how far a new mesh point can lie outside the old mesh:
@@ -151,8 +143,7 @@ def _restore_area(run, new, gain: float = 0.0):
 
 def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float = 25.0,
                   even: bool = True, keep_area: bool = True, soft=None, thin: float = 0.6,
-                  pocket: float = 1.0, outside=None, notch_deg: float = 0.0,
-                  bulge: float = float("inf")):
+                  pocket: float = 1.0, outside=None):
     """``(q (m, 2), src (m,), report)``: the re-sampled closed loop ``p`` (n, 2) (module doc);
     ``fixed`` (n,) bool the vertices to keep; ``size(x, y)`` the target spacing [m]. ``src[i]``
     is the index in ``p`` of a new point that is an old vertex, −1 for a new point. ``even``:
@@ -165,16 +156,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     kept ``soft`` vertices that bounds a pocket of the outside (the polygon of the run closed
     by its chord has the outside's orientation) at most ``pocket`` × h long (chord) and
     ½ h deep is closed by its chord (:func:`fem.polygon.pockets`; 0: none), unless one of the points
-    ``outside`` (m, 2) (the other bodies' boundary nodes: the tool) lies in the pocket.
-    ``notch_deg`` (default 0: off): a vertex not fixed where the outside's angle is
-    below it (a narrow slit into the material, interior angle above 360° − it) is filled as
-    a sharp corner is cut (module doc), its area taken from the runs beside it. ``bulge``:
-    a run the size field gives one segment whose chord would cut off more than ``bulge`` × h²
-    (default ∞: off; with 0.01 the 9-across baseline ended `distorted` at 52 %)
-    (the lens between the run and its chord) gets two, so that ``keep_area`` has a point to
-    move (the baseline at 9 across t0 lost 0.11 % of its chip's mass at one remesh, a 0.05 h²
-    lens between two contact nodes of the rake face); it takes no cut corner's area (a
-    short run so offset made a 54° spike under the flank)."""
+    ``outside`` (m, 2) (the other bodies' boundary nodes: the tool) lies in the pocket."""
     p0 = np.asarray(p, dtype=float)[:, :2]
     p, orig = untangle(p0, fixed)
     n = len(p)
@@ -198,8 +180,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
             elif fixed[k] or feature[k]:
                 last = pos
     interior = np.pi - turn
-    notch = 2.0 * np.pi - interior < np.radians(notch_deg)
-    sharp = (~fixed) & ((interior < np.radians(sharp_deg)) | notch)
+    sharp = (~fixed) & (interior < np.radians(sharp_deg))
     keep = fixed | (feature & ~sharp)
     closed = {} if contact is None or pocket <= 0 else pockets(p, fixed, contact & fixed,
                                                                 size, pocket, outside)
@@ -236,7 +217,6 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     breaks = [b for i, b in enumerate(breaks)
               if i == 0 or b[0] - breaks[i - 1][0] > 1e-12 * total]
     runs = []  # (start point, its source, polyline to re-sample or None, its weights, n)
-    bulged = set()  # runs given a second segment for their own lens only (no caps' area)
     caps = []  # (index in runs, area [m²] cut off) of each chamfer
     for i, (sa, pa, src_a, chamfer) in enumerate(breaks):
         sb, pb, src_b, _ = breaks[(i + 1) % len(breaks)]
@@ -252,10 +232,6 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
         run = np.vstack([pa, _point_at(s, pts, s_in % total), pb])
         w = _weights(run, size)
         k = max(1, int(round(w[2][-1])))
-        if k == 1 and keep_area and len(run) > 2 and abs(polygon_area(run)) > bulge * size(
-                *pb) ** 2:
-            k = 2  # one chord would drop the bulge's area: a point to move (module doc)
-            bulged.add(len(runs))
         runs.append((pa, src_a, run, w, k))
     if even and sum(r[4] for r in runs) % 2:  # all quads need an even count: one more
         free = [k for k, r in enumerate(runs) if r[2] is not None]  # segment where h is
@@ -265,8 +241,7 @@ def resample_loop(p, fixed, size, *, sharp_deg: float = 50.0, feature_deg: float
     gain = np.zeros(len(runs))  # area [m²] each run is to add: the neighbouring caps'
     for k, a in caps:
         side = [j % len(runs) for j in (k - 1, k + 1)  # runs with a point to move
-                if runs[j % len(runs)][2] is not None and runs[j % len(runs)][4] > 1
-                and j % len(runs) not in bulged]
+                if runs[j % len(runs)][2] is not None and runs[j % len(runs)][4] > 1]
         for j in side:
             gain[j] += a / len(side)
     out_p, out_src = [], []

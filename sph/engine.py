@@ -207,20 +207,11 @@ class Simulation(ChosenThreads):
         ph.internal_force(self.x, self.v, self.vol, self.mass, self.rho, self.h, self.c0,
                           self.A, nl.pj, nl.pn, nl.pF, nl.pW, self.force, self.av, self.visc_w, self.R,
                           self.as_n, 1.0 / self.h_over_dx, self.other_w, dt, pcn,
-                          self._pplus() if pp else None)
+                          self.sig if pp else None)
         dtc = 0.0 if first else dt  # work and slip of the step: none before the first
         for phase in ("contact", "forces"):
             for hook in self._hooks[phase]:
                 hook(self, dtc)
-
-    def _pplus(self):
-        """⟨p⟩ = max(−tr σ/3, 0) per particle, the crack faces' pressure (into a kept array)."""
-        if getattr(self, "_pp", None) is None:
-            self._pp = np.empty(self.n)
-        np.sum(self.sig[:, :3], axis=1, out=self._pp)
-        np.divide(self._pp, -3.0, out=self._pp)  # −mean, to the bit
-        np.maximum(self._pp, 0.0, out=self._pp)
-        return self._pp
 
     def step(self):
         """Advance one leapfrog step (threads: :meth:`~cutting.threads.ChosenThreads._timed_step`)."""

@@ -66,7 +66,7 @@ def monaghan_q(i, j, v, ex, ey, r2, hij, c0, rho, mass, av):
 
 @njit(cache=True, parallel=True)
 def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
-                   as_wdp, other_w, dt, pcn=None, pplus=None):
+                   as_wdp, other_w, dt, pcn=None, sig=None):
     """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
     or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
     mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of
@@ -76,7 +76,7 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
     Pairs across an open crack (``pcn`` not None, :func:`sph.physics.velocity_gradient`)
     carry neither shear nor tension: the crack faces act on each other frictionlessly through
     the compressive pressure alone, ``m_i dv_i/dt ∋ −V_i V_j (p⁺_i + p⁺_j) ∇_i W_ij``
-    (``pplus`` (n,) = ⟨−tr σ/3⟩, the uncorrected gradient: a central force, so linear and
+    (``sig`` (n, 4) the stresses, p⁺ = ⟨−tr σ/3⟩; the uncorrected gradient: a central force, so linear and
     angular momentum are kept), plus the same Monaghan viscosity on approach. The pressure acts
     on every pair across the crack inside the kernel support (2 h_ij ≈ 2.6 spacings), not only
     on faces in contact: compressed faces near the tool push apart while a gap opens (review,
@@ -135,7 +135,8 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
                 r2 = ex * ex + ey * ey
                 hij = 0.5 * (hi + h[j])
                 F = pF[i, k]
-                pij = pplus[i] + pplus[j]
+                pij = max(-((sig[i, 0] + sig[i, 1] + sig[i, 2]) / 3.0), 0.0) + max(
+                    -((sig[j, 0] + sig[j, 1] + sig[j, 2]) / 3.0), 0.0)
                 if pij > 0.0:
                     q = -Vi * vol[j] * pij * F
                     fpx += q * ex

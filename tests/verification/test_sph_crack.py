@@ -88,9 +88,8 @@ def _traction(sig_row, parted_all):
     A = np.zeros((n, 4))
     ph.stress_matrix(sig, np.ones(n), C, A, None, 0.0)
     f = np.zeros((n, 2))
-    pplus = np.maximum(-sig[:, :3].mean(1), 0.0)
     ph.internal_force(x, v, vol, vol, np.ones(n), h, np.ones(n), A, nl.pj, nl.pn, nl.pF, None,
-                      f, None, None, None, 1.0, 1.0 / 1.3, np.zeros(n), 0.0, pcn, pplus)
+                      f, None, None, None, 1.0, 1.0 / 1.3, np.zeros(n), 0.0, pcn, sig)
     up = x[:, 1] > 0
     return f[up].sum(0), f.sum(0)
 
