@@ -229,8 +229,8 @@ class Scene:
                 raise SceneError(f"band starts below the workpiece bottom ({deepest:.6g} m under "
                                  "the cut line)", key=f"resolution.grading[{k}].depth", file=src)
         for method in fx.ENGINES:
-            self.effects_for(method)  # every method's effect set must resolve
-            if method in self.separation_for(method).info.engines:  # else refused at run time
+            eff = self.effects_for(method)  # every method's effect set must resolve
+            if sepm.available(self.separation_for(method), method, eff):  # else refused at run
                 self.check_separation(method)
 
     def separation_for(self, method: str) -> Separation:

@@ -24,10 +24,14 @@ A scene names its model in ``[separation]`` (shared) and may override it per met
   switching between two states: ``notes/issue10_window.md``) it gives one chip, no switching,
   and the force of FE-remesh within 3 % at 6, 9 and 12 across t0; both fall ~20 % from 9 to 12
   and the SPH force depends on ``zone`` (``notes/crack_model.md``).
-* ``none`` — kinematic separation: no failure criterion at all; particles the tool wedges apart
-  beyond the kernel support simply stop interacting (the ETH IWF SPH cutting codes work so).
-  SPH only: an FE mesh cannot part without deleting cells or remeshing, so the FE method refuses
-  it with a message naming the key.
+* ``none`` — kinematic separation: no failure criterion at all. SPH: particles the tool wedges
+  apart beyond the kernel support simply stop interacting (the ETH IWF SPH cutting codes work
+  so). FE only with the ``remeshing`` effect (FE-remesh): the material flows around the cutting
+  edge and the remesher follows it, as in the commercial Lagrangian cutting codes (AdvantEdge,
+  DEFORM); a fixed FE mesh cannot part without deleting cells, so plain FE refuses it with a
+  message naming the key. Needs an edge radius the mesh resolves: on a sharp edge the lattice
+  itself rounds the tip to about one spacing, and the force follows the spacing
+  (``notes/edge_radius.md``).
 
 The *criterion* is an effect (SPH/FE ``failure``: the tearing parameter; FE
 ``element_deletion``); the model says where it may act. ``none`` with a criterion effect switched
@@ -64,8 +68,8 @@ MODELS: dict[str, SeparationModel] = {m.name: m for m in (
                     "a torn particle keeps its strength, its pairs across y = 0 part, within "
                     "zone spacings of the tool; FE: the parting row dies, as cut_line)",
                     "cut_line", ("sph", "fem")),
-    SeparationModel("none", "kinematic separation, no failure criterion (SPH only)", "nowhere",
-                    ("sph",)),
+    SeparationModel("none", "kinematic separation, no failure criterion (SPH; FE only with "
+                    "remeshing: the material flows around the edge)", "nowhere", ("sph", "fem")),
 )}
 
 #: effects that are a failure criterion (the separation model says where they act)
@@ -100,9 +104,22 @@ class Separation:
         return self.model
 
 
+def available(sep: Separation, method: str, effects: dict) -> bool:
+    """Whether ``method`` has the model at all with these effects (FE ``none`` only with
+    remeshing); a scene may name a model one method lacks, refused when that method runs."""
+    if method == "fem" and sep.model == "none":
+        return "remeshing" in effects
+    return method in sep.info.engines
+
+
 def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -> None:
     """Refuse a model the method lacks, and ``none`` with a failure criterion switched on."""
     m = sep.info
+    if method == "fem" and sep.model == "none" and "remeshing" not in effects:
+        raise SceneError("the fem method has separation model 'none' only with remeshing (an FE "
+                         "mesh cannot part without deleting cells or remeshing): switch "
+                         "fem.effects.remeshing on, or use 'material' or 'cut_line'",
+                         key=f"{key}.model", file=file)
     if method not in m.engines:
         raise SceneError(f"the {method} method has no separation model {sep.model!r} (an FE mesh "
                          "cannot part without deleting cells or remeshing): use 'material' or "

@@ -19,8 +19,8 @@
                                          timing benchmark) and write reports/NAME/
                                          (reports/LEVEL/NAME/ for standard and full)
     cutbench report --level quick|standard|full  every study, then reports/README.md (the index); a study
-                                         marked in_report = False (force_model, replicas, remesh_cost) only
-                                         via `study`
+                                         marked in_report = False (force_model, replicas,
+                                         remesh_cost, edge_radius) only via `study`
     cutbench demo                        validate and summarise every built-in scene
     cutbench lobes FORCE_MODEL.json --rake A --fn HZ --zeta Z --k N/M [--dof feed|DEG] [--out STEM]
                                          stability lobes (regenerative chatter, orthogonal turning,
@@ -332,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
         q = sub.add_parser(name, help=helptext)
         if name == "study":
             q.add_argument("name", help="fig2, fig3, fig4, fig5, fig6, fig7, accuracy_cost, "
-                                        "effect_cost, force_model, replicas, remesh_cost, "
+                                        "effect_cost, force_model, replicas, remesh_cost, edge_radius, "
                                         "theory")
         q.add_argument("--level", choices=LEVELS, default="quick")
         q.add_argument("--jobs", type=int, default=1, help="cases run in parallel")

@@ -11,7 +11,7 @@ the first time the error falls below a tolerance biases it low), fig2 (mass lost
 chip share grow with the travel, and its movie and chips compare the methods at one tool
 position), fig4 (cleavage lines counted over the substrate the scene's travel has passed) and
 remesh_cost (its remesh-frequency runs compare forces, remesh counts and losses over one fixed
-stretch of travel).
+stretch of travel) and edge_radius (a resolution ladder, like fig7).
 ``theory`` reads the other studies' cases. A plain scene as written does not stop.
 """
 
@@ -22,7 +22,7 @@ from studies.base import LEVELS
 from studies.registry import studies
 
 WHOLE_TRAVEL = {"fig2", "fig4", "replicas", "fig5", "fig6", "fig7", "accuracy_cost",
-                "remesh_cost"}
+                "remesh_cost", "edge_radius"}
 
 
 @pytest.mark.parametrize("level", LEVELS)

@@ -10,8 +10,8 @@ Problems:
    (everywhere); ``none`` → empty.
 2. Scene: the model of a scene without the table is ``material``; ``[fem.separation]``
    overrides for FE only; ``none``
-   with a failure criterion on is one SceneError naming ``separation.model``; the FE method refuses
-   ``none``; the resolved scene's TOML reads back to the same hash.
+   with a failure criterion on is one SceneError naming ``separation.model``; plain FE refuses
+   ``none`` (FE-remesh takes it); the resolved scene's TOML reads back to the same hash.
 3. FE stress update on one cell of four points in simple shear, ``L = [[0, γ̇], [0, 0]]``,
    γ̇ = 1e5 1/s, Δt = 1e-8 s, 3000 steps (ε̄p ≈ 1.7 > 0.5) with element death at ε̄p = 0.5: the
    cell dies when its ``crit`` flag is set and survives, with T = 0 and no failed point, when
@@ -65,8 +65,13 @@ def test_scene_separation_table():
     ok = sc.load("baseline", ['separation.model="none"', 'fem.separation.model="none"',
                               "effects.failure=false"])
     ok.check_method("sph")
-    with pytest.raises(SceneError, match="fem method has no separation model 'none'"):
+    with pytest.raises(SceneError, match="fem method has separation model 'none' only with "
+                       "remeshing") as e:
         ok.check_method("fem")
+    assert e.value.key == "fem.separation.model"
+    fer = sc.load("baseline", ['separation.model="none"', "effects.failure=false",
+                               "fem.effects.remeshing=true", "fem.effects.element_deletion=false"])
+    fer.check_method("fem")  # FE-remesh: the material flows around the edge
     with pytest.raises(SceneError, match="must be one of"):
         sc.load("baseline", ['separation.model="erosion"'])
 
