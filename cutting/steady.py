@@ -122,7 +122,13 @@ def integrated_autocorr_time(f, *, c: float = 5.0) -> tuple[float, bool]:
     then σ·√(τ/n), and n/τ is the number of effectively independent values. Returns
     ``(τ, converged)``: ``converged`` is False when no M < n/4 satisfies the rule — the record
     is then shorter than a few correlation times, and τ (taken at M = n/4) is a lower bound.
-    For AR(1), x_k = φ x_{k−1} + e_k, τ = (1 + φ)/(1 − φ)."""
+    For AR(1), x_k = φ x_{k−1} + e_k, τ = (1 + φ)/(1 − φ).
+
+    τ is floored at 1 (an uncorrelated record): in an anticorrelated record (the FE tool's
+    undamped vibration read at the clamp, alternating sample to sample) the window sum
+    1 + 2 Σ ρ(k) drops below 1 and can turn negative, where σ·√(τ/n) is no error at all (a NaN
+    for the clamp moment M before the floor); an anticorrelated record is then given the error
+    of an uncorrelated one, which overstates it rather than reporting less."""
     n = len(f)
     if n < 8:
         return 1.0, False
@@ -133,8 +139,8 @@ def integrated_autocorr_time(f, *, c: float = 5.0) -> tuple[float, bool]:
     lim = max(n // 4, 1)
     ok = np.arange(lim) >= c * taus[:lim]
     if ok.any():
-        return float(taus[int(np.argmax(ok))]), True
-    return float(taus[lim - 1]), False
+        return max(float(taus[int(np.argmax(ok))]), 1.0), True
+    return max(float(taus[lim - 1]), 1.0), False
 
 
 def acf_se(f) -> tuple[float | None, float, bool]:

@@ -6,6 +6,9 @@ time τ = 1 + 2 Σ_{k≥1} φ^k = (1 + φ)/(1 − φ), and the standard error of
 σ·√(τ/n) with σ² = 1/(1 − φ²) (n ≫ τ). The estimator's relative standard deviation is about
 √(2(2M + 1)/n) (Sokal 1997, eq. 3.19) with the window M ≈ 5τ; the tolerances below are about
 4 of those.
+
+Anticorrelated record: x_k = (−1)^k (ρ(k) = (−1)^k, the window sum 1 + 2 Σ_{k≤M} ρ(k) is −1 at
+odd M): τ is floored at 1, so σ·√(τ/n) = 1/√n, finite (it was NaN from τ = −1).
 """
 
 import numpy as np
@@ -121,3 +124,11 @@ def test_conservative_se_is_the_larger_of_the_two():
     assert conservative_se({"Fc_se": None, "Fc_se_acf": 2.5}, "Fc") == 2.5
     assert conservative_se({"Fc_se": 1.5}, "Fc") == 1.5
     assert conservative_se({"Fc_se": None, "Fc_se_acf": None}, "Fc") is None
+
+
+def test_anticorrelated_record_gets_the_error_of_an_uncorrelated_one():
+    x = np.array([(-1.0) ** k for k in range(400)])
+    tau, converged = integrated_autocorr_time(x)
+    assert tau == 1.0 and converged
+    se, _, _ = acf_se(x)
+    assert se == pytest.approx(1.0 / np.sqrt(400), rel=1e-12)
