@@ -57,6 +57,15 @@ class SeparationModel:
     meaning: str
     locus: str          # everywhere | cut_line | nowhere
     engines: tuple[str, ...]
+    #: per engine, the effect the model needs there, and why (the refusal says it)
+    needs: tuple[tuple[str, str, str], ...] = ()
+
+    def missing(self, method: str, effects: dict) -> tuple[str, str] | None:
+        """(effect, why) the model needs in ``method`` and ``effects`` lack, else None."""
+        for eng, effect, why in self.needs:
+            if eng == method and effect not in effects:
+                return effect, why
+        return None
 
 
 MODELS: dict[str, SeparationModel] = {m.name: m for m in (
@@ -69,7 +78,9 @@ MODELS: dict[str, SeparationModel] = {m.name: m for m in (
                     "zone spacings of the tool; FE: the parting row dies, as cut_line)",
                     "cut_line", ("sph", "fem")),
     SeparationModel("none", "kinematic separation, no failure criterion (SPH; FE only with "
-                    "remeshing: the material flows around the edge)", "nowhere", ("sph", "fem")),
+                    "remeshing: the material flows around the edge)", "nowhere", ("sph", "fem"),
+                    needs=(("fem", "remeshing", "an FE mesh cannot part without deleting cells "
+                            "or remeshing"),)),
 )}
 
 #: effects that are a failure criterion (the separation model says where they act)
@@ -105,25 +116,23 @@ class Separation:
 
 
 def available(sep: Separation, method: str, effects: dict) -> bool:
-    """Whether ``method`` has the model at all with these effects (FE ``none`` only with
-    remeshing); a scene may name a model one method lacks, refused when that method runs."""
-    if method == "fem" and sep.model == "none":
-        return "remeshing" in effects
-    return method in sep.info.engines
+    """Whether ``method`` has the model with these effects (:attr:`SeparationModel.needs`); a
+    scene may name a model one method lacks, refused when that method runs."""
+    return method in sep.info.engines and sep.info.missing(method, effects) is None
 
 
 def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -> None:
     """Refuse a model the method lacks, and ``none`` with a failure criterion switched on."""
     m = sep.info
-    if method == "fem" and sep.model == "none" and "remeshing" not in effects:
-        raise SceneError("the fem method has separation model 'none' only with remeshing (an FE "
-                         "mesh cannot part without deleting cells or remeshing): switch "
-                         "fem.effects.remeshing on, or use 'material' or 'cut_line'",
-                         key=f"{key}.model", file=file)
+    lack = m.missing(method, effects)
+    if lack is not None:
+        raise SceneError(f"the {method} method has separation model {sep.model!r} only with "
+                         f"{lack[0]} ({lack[1]}): switch {method}.effects.{lack[0]} on, or use "
+                         "'material' or 'cut_line'", key=f"{key}.model", file=file)
     if method not in m.engines:
-        raise SceneError(f"the {method} method has no separation model {sep.model!r} (an FE mesh "
-                         "cannot part without deleting cells or remeshing): use 'material' or "
-                         "'cut_line'", key=f"{key}.model", file=file)
+        raise SceneError(f"the {method} method has no separation model {sep.model!r} (it has "
+                         f"{', '.join(n for n, x in MODELS.items() if method in x.engines)})",
+                         key=f"{key}.model", file=file)
     on = [c for c in CRITERIA if c in effects]
     if sep.model == "crack" and method == "sph":
         # passes that read the full neighbour list would see the pairs across the open crack

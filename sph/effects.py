@@ -83,7 +83,7 @@ def _tear(sim, dt):
     tearing_failure(sim.x, sim.h, sim.vol, sim.mass, sim.rho, sim.sig, nl.nbr, nl.nn, sim.deq,
                     sim.T, sim.failed, sim.tear_active, sim.mat_id, sim.mats, sim.other_w,
                     sim.tear_smooth, sim.eqps, sim.parted if sim.pair_parting else None,
-                    sim.tool_geometry if sim.pair_parting else None, sim.parting_zone,
+                    sim.tool_geometry if sim.pair_parting else None, sim.crack_zone or 0.0,
                     sim.side if sim.pair_parting else None)
 
 
@@ -93,13 +93,12 @@ def _setup_failure(sim, p):
     the criterion acts everywhere (``material``) — see :mod:`sph.tearing`. With the ``crack``
     separation model (``sim.crack_zone`` [m] set: pairs part, :mod:`sph.tearing`) also each
     particle's side of the cut line (``sim.side``: +1 above y = 0, −1 below, 0 off the
-    workpiece; from the initial positions; a particle that parts takes the side it is on then)
-    and the parting zone ``sim.parting_zone`` [m]."""
+    workpiece; from the initial positions; a particle that parts takes the side it is on
+    then)."""
     stress = p["stress"] or ("particle" if sim.tear_active is not None else "kernel_average")
     sim.tear_smooth = stress == "kernel_average"
     sim.tear_stress = stress
     sim.pair_parting = sim.crack_zone is not None
-    sim.parting_zone = sim.crack_zone or 0.0
     if sim.pair_parting:
         on = sim.body == (sim.work if sim.work >= 0 else 0)
         sim.side[:] = np.where(on, np.where(sim.X[:, 1] > 0.0, 1, -1), 0)

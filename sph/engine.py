@@ -139,7 +139,7 @@ class Simulation(ChosenThreads):
         self.av, self.mu, self.cs_coef, self.as_eps, self.as_n = None, None, 0.0, 0.0, 1.0
         self.mass_factor = 1.0
         self.tear_smooth, self.tear_stress = True, None
-        self.pair_parting, self.parting_zone = False, 0.0
+        self.pair_parting = False  # crack_zone set and the failure effect on (sph.effects)
         self.crack_zone = None if crack_zone is None else float(crack_zone)
         TABLE.allocate(self.table, self, {"n": n})
         self.table.setup(self, self.effects)

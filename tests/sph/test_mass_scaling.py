@@ -10,8 +10,9 @@ grow with f (:mod:`sph.physics`, :mod:`sph.smoothing`); inertia itself is small 
 of the f = 1 value, and f = 25 within 5 % of f = 1 (the separation issue's acceptance figure;
 measured 96.9 / 96.0 / 95.4 N/mm). Before the fix the same comparison was 88.9 vs 104.6 N/mm.
 The separation model is set to ``cut_line`` here, the model this problem was written for; the
-built-in default is now ``crack``, whose single runs at 6 across t0 give 130.6 / 122.5 / 137.5
-N/mm (f = 1 / 4 / 25, +5.3 %; realisation spread at 9 across ±4 %: ``notes/crack_model.md``).
+built-in default is now ``crack``, for which the acceptance figure is not met: over three
+realisations each at 6 across t0, f = 25 gives 139.4 ± 2.1 N/mm and f = 1 126.2 ± 3.3,
++10.5 % ± 3.2 % (``notes/edge_radius.md``, section 3), so this test keeps to ``cut_line``.
 """
 
 import pytest
