@@ -10,6 +10,7 @@ import math
 
 from numba import njit, prange
 
+from .jit import PAIR_PASS
 from .smoothing_kernel import w_cubic
 
 
@@ -50,21 +51,19 @@ def stress_matrix(sig, rho, C, A, R, as_eps):
             R[i, 2] = (r1 - r2) * st * ct
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def monaghan_q(i, j, v, ex, ey, r2, hij, c0, rho, mass, av):
     """Monaghan's pair term ``m_i m_j Π_ij`` of :func:`internal_force` (0 unless the pair
     approaches): ``Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄``, ``μ_ij = h_ij v_ij·x_ij / (r² + 0.01 h_ij²)``
     with the true masses, density and wave speed ``c0``."""
-    vr = (v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey
-    if vr >= 0.0:
-        return 0.0
+    vr = min((v[i, 0] - v[j, 0]) * ex + (v[i, 1] - v[j, 1]) * ey, 0.0)
     mu = hij * vr / (r2 + 0.01 * hij * hij)
     cij = 0.5 * (c0[i] + c0[j])
     rij = 0.5 * (rho[i] + rho[j])
     return mass[i] * mass[j] * (-av[0] * cij * mu + av[1] * mu * mu) / rij
 
 
-@njit(cache=True, parallel=True)
+@njit(**PAIR_PASS)
 def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
                    as_wdp, other_w, dt, pcn=None, sig=None):
     """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),

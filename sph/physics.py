@@ -63,7 +63,7 @@ from cutting.laws import (
     strain_increment,
 )
 
-from .smoothing_kernel import SIGMA_2D, grad_factor, grad_factor_s, w_cubic, w_cubic_s
+from .smoothing_kernel import SIGMA_2D, grad_and_w_s, grad_factor, grad_factor_s, w_cubic
 
 
 @njit(cache=True)
@@ -90,8 +90,8 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
     change until the next drift): ``pj[i, :pn[i]]`` the neighbours of ``nbr`` inside the
     support ``r < 2 h_ij`` (list order kept), ``pF`` their ``F = grad_factor(r, h_ij)`` and
     ``pW`` (None when no pass reads it) their ``W(r, h_ij)`` — the very values the later passes
-    computed themselves before, so their sums are bit for bit the same. ``ks`` (n, 2): each
-    particle's kernel normalisations ``(σ/h⁴, σ/h²)`` (:func:`kernel_scales`), used for the
+    computed themselves before, so their sums are bit for bit the same. ``ks`` (n, 3): each
+    particle's kernel normalisations ``(σ/h⁴, σ/h², 1/h)`` (:func:`kernel_scales`), used for the
     pairs of equal h (then ``h_ij = h_i`` exactly): two divisions a pair fewer, same bits.
 
     Parted pairs (the ``crack`` separation model, :mod:`sph.tearing`; None
@@ -104,12 +104,27 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
     :func:`internal_force` finds them for the crack faces' contact."""
     n = x.shape[0]
     cap = pj.shape[1]
+    corr = C is not None
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
         hi = h[i]
+        vix = v[i, 0]
+        viy = v[i, 1]
         cnt = 0
         ncut = 0
+        # one pass over the list: the pair geometry, B (with the correction) and the
+        # uncorrected gradient Lr = Σ V_j (v_j − v_i) ⊗ g; then L = Lr Cᵀ, since
+        # (C g)_b = C_bc g_c (exact for linear fields as before: Lr = G B and Cᵀ = B⁻¹)
+        b00 = 0.0
+        b01 = 0.0
+        b10 = 0.0
+        b11 = 0.0
+        l00 = 0.0
+        l01 = 0.0
+        l10 = 0.0
+        l11 = 0.0
+        s = 0.0
         for k in range(nn[i]):
             j = nbr[i, k]
             ex = xi - x[j, 0]
@@ -124,43 +139,49 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
             if h[j] == hi:  # h_ij = h_i: the particle's own normalisations
                 if r >= 2.0 * hi:
                     continue
-                pF[i, slot] = grad_factor_s(r, hi, ks[i, 0])
                 if pW is not None:
-                    pW[i, slot] = w_cubic_s(r, hi, ks[i, 1])
+                    F, W = grad_and_w_s(r, hi, ks[i, 2], ks[i, 0], ks[i, 1])
+                    pW[i, slot] = W
+                else:
+                    F = grad_factor_s(r, hi, ks[i, 2], ks[i, 0])
             else:
                 hij = 0.5 * (hi + h[j])
                 if r >= 2.0 * hij:
                     continue
-                pF[i, slot] = grad_factor(r, hij)
+                F = grad_factor(r, hij)
                 if pW is not None:
-                    pW[i, slot] = w_cubic(r, hij)
+                    W = w_cubic(r, hij)
+                    pW[i, slot] = W
+            pF[i, slot] = F
             pj[i, slot] = j
             if cut:
                 ncut += 1
-            else:
-                cnt += 1
+                continue
+            cnt += 1
+            Vj = vol[j]
+            gx = F * ex
+            gy = F * ey
+            if corr:
+                b00 -= Vj * ex * gx
+                b01 -= Vj * ex * gy
+                b10 -= Vj * ey * gx
+                b11 -= Vj * ey * gy
+            dvx = Vj * (v[j, 0] - vix)
+            dvy = Vj * (v[j, 1] - viy)
+            l00 += dvx * gx
+            l01 += dvx * gy
+            l10 += dvy * gx
+            l11 += dvy * gy
+            if S is not None:
+                s += Vj * W
         pn[i] = cnt
         if pcn is not None:
             pcn[i] = ncut
-        c00 = 1.0
-        c01 = 0.0
-        c10 = 0.0
-        c11 = 1.0
-        if C is not None:
-            b00 = 0.0
-            b01 = 0.0
-            b10 = 0.0
-            b11 = 0.0
-            for k in range(cnt):
-                j = pj[i, k]
-                ex = xi - x[j, 0]
-                ey = yi - x[j, 1]
-                F = pF[i, k]
-                Vj = vol[j]
-                b00 -= Vj * ex * F * ex
-                b01 -= Vj * ex * F * ey
-                b10 -= Vj * ey * F * ex
-                b11 -= Vj * ey * F * ey
+        if corr:
+            c00 = 1.0
+            c01 = 0.0
+            c10 = 0.0
+            c11 = 1.0
             det = b00 * b11 - b01 * b10
             # well-supported particle: C = B^{-T}; else no correction. With a crack (side set)
             # also none on an open crack face, and, for every particle, none below a half
@@ -179,46 +200,31 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
             C[i, 1] = c01
             C[i, 2] = c10
             C[i, 3] = c11
-        l00 = 0.0
-        l01 = 0.0
-        l10 = 0.0
-        l11 = 0.0
-        s = 0.0
-        vix = v[i, 0]
-        viy = v[i, 1]
-        for k in range(cnt):
-            j = pj[i, k]
-            F = pF[i, k]
-            gx = F * (xi - x[j, 0])
-            gy = F * (yi - x[j, 1])
-            tx = c00 * gx + c01 * gy
-            ty = c10 * gx + c11 * gy
-            Vj = vol[j]
-            dvx = Vj * (v[j, 0] - vix)
-            dvy = Vj * (v[j, 1] - viy)
-            l00 += dvx * tx
-            l01 += dvx * ty
-            l10 += dvy * tx
-            l11 += dvy * ty
-            if S is not None:
-                s += Vj * pW[i, k]
-        L[i, 0] = l00
-        L[i, 1] = l01
-        L[i, 2] = l10
-        L[i, 3] = l11
+            # L_ab = Σ_c Lr_ac C_bc
+            L[i, 0] = l00 * c00 + l01 * c01
+            L[i, 1] = l00 * c10 + l01 * c11
+            L[i, 2] = l10 * c00 + l11 * c01
+            L[i, 3] = l10 * c10 + l11 * c11
+        else:
+            L[i, 0] = l00
+            L[i, 1] = l01
+            L[i, 2] = l10
+            L[i, 3] = l11
         if S is not None:
             S[i] = s + vol[i] * w_cubic(0.0, hi)
 
 
 @njit(cache=True)
 def kernel_scales(h):
-    """(n, 2): ``(σ/h⁴, σ/h²)`` of each particle, as :func:`~sph.smoothing_kernel.grad_factor`
-    and :func:`~sph.smoothing_kernel.w_cubic` form them (``σ = 10/(7π)``)."""
-    out = np.empty((h.shape[0], 2))
+    """(n, 3): ``(σ/h⁴, σ/h², 1/h)`` of each particle, as
+    :func:`~sph.smoothing_kernel.grad_factor` and :func:`~sph.smoothing_kernel.w_cubic` form
+    them (``σ = 10/(7π)``)."""
+    out = np.empty((h.shape[0], 3))
     for i in range(h.shape[0]):
-        hi = h[i]
-        out[i, 0] = SIGMA_2D / (hi * hi * hi * hi)
-        out[i, 1] = SIGMA_2D / (hi * hi)
+        ih = 1.0 / h[i]
+        out[i, 0] = SIGMA_2D * (ih * ih) * (ih * ih)
+        out[i, 1] = SIGMA_2D * ih * ih
+        out[i, 2] = ih
     return out
 
 

@@ -20,12 +20,15 @@ of steps; it keeps ``c``.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 from cutting.laws import M_G, M_LAM, elastic_energy_density
 
+from .jit import PAIR_PASS
 
-@njit(cache=True, parallel=True)
+
+@njit(**PAIR_PASS)
 def conservative_smoothing(x, v, vol, minert, sig, dsig, S, pj, pn, pW, vcoef, coef, failed,
                            mat_id, mats, v_out, sig_out, visc_w, other_w):
     """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses, coefficient ``vcoef``)
@@ -33,15 +36,21 @@ def conservative_smoothing(x, v, vol, minert, sig, dsig, S, pj, pn, pW, vcoef, c
     sig_out; the kinetic and elastic energy it removes go to visc_w / other_w. Pairs inside
     the support and their W: the step's pair geometry (:func:`sph.physics.velocity_gradient`)."""
     n = x.shape[0]
+    iS = np.empty(n)  # 1/S: the pair loop is bound by the divider (one division a pair left)
+    for i in prange(n):
+        iS[i] = 1.0 / S[i]
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
         mi = minert[i]
         Vi = vol[i]
-        Si = S[i]
-        fi = False
+        iSi = iS[i]
+        # branch-free pair loop (the selects below; reassociated sums): a failed particle takes
+        # no stress blend, and none from failed neighbours
+        wi = coef * iSi
         if failed is not None:
-            fi = failed[i] != 0
+            if failed[i] != 0:
+                wi = 0.0
         dvx = 0.0
         dvy = 0.0
         d0 = 0.0
@@ -53,27 +62,25 @@ def conservative_smoothing(x, v, vol, minert, sig, dsig, S, pj, pn, pW, vcoef, c
             ex = xi - x[j, 0]
             ey = yi - x[j, 1]
             r2 = ex * ex + ey * ey
-            if r2 == 0.0:
-                continue
             w = pW[i, k]
             Vj = vol[j]
-            om = 0.5 * w * (Vj / Si + Vi / S[j])
+            om = 0.5 * w * (Vj * iSi + Vi * iS[j])
             mj = minert[j]
-            mu = mi * mj / (mi + mj)
-            proj = ((v[j, 0] - v[i, 0]) * ex + (v[j, 1] - v[i, 1]) * ey) / r2
-            J = 2.0 * vcoef * mu * om * proj
+            # J = 2 c μ ω ((v_j − v_i)·e)/r², μ = m_i m_j/(m_i + m_j): one division; none for
+            # coincident particles
+            rr = r2 if r2 > 0.0 else 1.0
+            J = (2.0 * vcoef * om * ((v[j, 0] - v[i, 0]) * ex + (v[j, 1] - v[i, 1]) * ey)
+                 * (mi * mj / ((mi + mj) * rr)))
+            J = J if r2 > 0.0 else 0.0
             dvx += J * ex
             dvy += J * ey
-            if not fi:
-                use = True
-                if failed is not None:
-                    use = failed[j] == 0
-                if use:
-                    wj = coef * Vj * w / Si
-                    d0 += wj * (dsig[j, 0] - dsig[i, 0])
-                    d1 += wj * (dsig[j, 1] - dsig[i, 1])
-                    d2 += wj * (dsig[j, 2] - dsig[i, 2])
-                    d3 += wj * (dsig[j, 3] - dsig[i, 3])
+            wj = wi * Vj * w
+            if failed is not None:
+                wj = wj if failed[j] == 0 else 0.0
+            d0 += wj * (dsig[j, 0] - dsig[i, 0])
+            d1 += wj * (dsig[j, 1] - dsig[i, 1])
+            d2 += wj * (dsig[j, 2] - dsig[i, 2])
+            d3 += wj * (dsig[j, 3] - dsig[i, 3])
         nvx = v[i, 0] + dvx / mi
         nvy = v[i, 1] + dvy / mi
         v_out[i, 0] = nvx

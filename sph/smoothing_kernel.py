@@ -24,20 +24,23 @@ SIGMA_2D = 10.0 / (7.0 * math.pi)
 @njit(cache=True)
 def w_cubic(r, h):
     """W(r, h) [1/m²] of the 2D cubic spline."""
-    return w_cubic_s(r, h, SIGMA_2D / (h * h))
+    ih = 1.0 / h
+    return w_cubic_s(r, ih, SIGMA_2D * ih * ih)
 
 
 @njit(cache=True)
 def grad_factor(r, h):
     """F = (1/r) ∂W/∂r [1/m⁴]: ``∇_i W_ij = F (x_i − x_j)``; F ≤ 0 inside the support."""
-    return grad_factor_s(r, h, SIGMA_2D / (h * h * h * h))
+    ih = 1.0 / h
+    return grad_factor_s(r, h, ih, SIGMA_2D * (ih * ih) * (ih * ih))
 
 
 @njit(cache=True)
-def w_cubic_s(r, h, s):
-    """:func:`w_cubic` with its normalisation ``s = σ / h²`` given (a particle's own, set up
-    once: h is constant in time); the same operations, so the same bits."""
-    q = r / h
+def w_cubic_s(r, ih, s):
+    """:func:`w_cubic` with ``ih = 1/h`` and the normalisation ``s = σ/h²`` given (a
+    particle's own, set up once: h is constant in time); the same operations, so the same
+    bits."""
+    q = r * ih
     if q < 1.0:
         return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
     if q < 2.0:
@@ -47,12 +50,27 @@ def w_cubic_s(r, h, s):
 
 
 @njit(cache=True)
-def grad_factor_s(r, h, s):
-    """:func:`grad_factor` with ``s = σ / h⁴`` given (see :func:`w_cubic_s`)."""
-    q = r / h
+def grad_factor_s(r, h, ih, s):
+    """:func:`grad_factor` with ``ih = 1/h`` and ``s = σ/h⁴`` given (see :func:`w_cubic_s`).
+    ``q = r·(1/h)`` and, on the outer piece, ``1/q = h/r``: one division a pair (the pair
+    passes are bound by the divider)."""
+    q = r * ih
     if q < 1.0:
         return s * (-3.0 + 2.25 * q)
     if q < 2.0:
         t = 2.0 - q
-        return -0.75 * s * t * t / q
+        return -0.75 * s * t * t * (h / r)
     return 0.0
+
+
+@njit(cache=True)
+def grad_and_w_s(r, h, ih, sF, sW):
+    """``(grad_factor_s(r, h, ih, sF), w_cubic_s(r, ih, sW))`` with one ``q`` for both: the
+    same operations on the same values as the two functions, so the same bits."""
+    q = r * ih
+    if q < 1.0:
+        return sF * (-3.0 + 2.25 * q), sW * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    if q < 2.0:
+        t = 2.0 - q
+        return -0.75 * sF * t * t * (h / r), 0.25 * sW * t * t * t
+    return 0.0, 0.0
