@@ -131,6 +131,7 @@ class Simulation(ChosenThreads):
         self.fix = cat([b.fix for b in bodies]).astype(np.int8)
         self.vfix = cat([b.vfix for b in bodies]).copy()
         self.load_mask = cat([b.load for b in bodies])
+        self._load_idx = np.flatnonzero(self.load_mask)  # read every step: a take, not a mask
         n = self.n = len(self.x)
         self.fext = None if fext is None else np.asarray(fext, float).reshape(n, 2).copy()
         self.tear_active = (None if tear_active is None
@@ -271,11 +272,11 @@ class Simulation(ChosenThreads):
         if reading not in ("clamp", "contact"):
             raise ValueError(f"reading {reading!r}: 'clamp' or 'contact'")
         if self.tool >= 0 and reading == "clamp":
-            m = self.load_mask
+            m = self._load_idx
             return self.x[m], -self.reaction[m]
         if self.tool_geometry is None:
             return np.zeros((0, 2)), np.zeros((0, 2))
-        m = self.pen > 0.0
+        m = np.flatnonzero(self.pen > 0.0)
         return self.cpt[m], -self.fc[m]
 
     def max_speed(self) -> float:

@@ -111,6 +111,15 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
         hi = h[i]
         vix = v[i, 0]
         viy = v[i, 1]
+        ksF = ks[i, 0]  # loaded once: the stores below could alias them for the compiler
+        ksW = ks[i, 1]
+        ih = ks[i, 2]
+        hi2 = 2.0 * hi
+        si = 0
+        pi = False
+        if side is not None:
+            si = side[i]
+            pi = parted[i] != 0
         cnt = 0
         ncut = 0
         # one pass over the list: the pair geometry, B (with the correction) and the
@@ -133,17 +142,17 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
             slot = cnt
             cut = False
             if side is not None:
-                if side[i] != side[j] and (parted[i] != 0 or parted[j] != 0):
+                if side[j] != si and (pi or parted[j] != 0):
                     cut = True
                     slot = cap - 1 - ncut
             if h[j] == hi:  # h_ij = h_i: the particle's own normalisations
-                if r >= 2.0 * hi:
+                if r >= hi2:
                     continue
                 if pW is not None:
-                    F, W = grad_and_w_s(r, hi, ks[i, 2], ks[i, 0], ks[i, 1])
+                    F, W = grad_and_w_s(r, hi, ih, ksF, ksW)
                     pW[i, slot] = W
                 else:
-                    F = grad_factor_s(r, hi, ks[i, 2], ks[i, 0])
+                    F = grad_factor_s(r, hi, ih, ksF)
             else:
                 hij = 0.5 * (hi + h[j])
                 if r >= 2.0 * hij:
