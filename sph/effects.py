@@ -67,7 +67,7 @@ def _smooth(sim, dt):
     if dt == 0.0:
         return
     nl = sim.nl
-    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.sig, sim._dsig, sim.S,
+    conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.sig, sim._dsig, sim.S, sim._iS,
                            nl.pj, nl.pn, nl.pW, sim.cs_coef / math.sqrt(sim.mass_factor), sim.cs_coef,
                            sim.failed, sim.mat_id, sim.mats, sim._v2, sim._sig2, sim.cs_w,
                            sim.other_w)
@@ -193,8 +193,8 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
     Row("artificial_stress", arrays={"R": (("n", 3), F8)}, params=("epsilon", "exponent"),
         kernels=("monaghan_artificial_stress",), checkpoint=("R",), setup=_setup_stress),
     Row("conservative_smoothing",
-        arrays={"S": (("n",), F8), "cs_w": (("n",), F8), "_v2": (("n", 2), F8),
-                "_sig2": (("n", 4), F8), "_dsig": (("n", 4), F8)},
+        arrays={"S": (("n",), F8), "_iS": (("n",), F8), "cs_w": (("n",), F8),
+                "_v2": (("n", 2), F8), "_sig2": (("n", 4), F8), "_dsig": (("n", 4), F8)},
         params=("coefficient",), kernels=("conservative_smoothing",), checkpoint=("S", "cs_w"),
         energies={"viscous": "cs_w"}, hooks={"smoothing": _smooth}, setup=_setup_smoothing),
     Row("particle_shifting",

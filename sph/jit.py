@@ -10,8 +10,10 @@ and no operation is contracted or approximated. Reassociation changes the sums' 
 order of the terms of a particle's sum), not their value beyond it; the order does not depend on
 the thread count, so a run is the same on 1 and on 2 threads.
 
-Measured on the baseline at 16 across t0 (10,190 particles, in contact, 1 thread, idle):
-internal force 1.56 → 1.10 ms, conservative smoothing (branch-free loop) 1.50 → 1.08 ms a step.
+Measured on the baseline at 16 across t0 (10,190 particles, in contact, 1 thread, idle), the
+same branch-free loops compiled without and with ``reassoc``: internal force 1.56 → 1.10 ms,
+conservative smoothing 1.50 → 1.08 ms a step (from the loops as they were before issue 12's
+rewrite, with branches and the default options: 1.73 and 1.47 ms; ``notes/issue12_speed.md``).
 The velocity-gradient pass gains nothing from it (its pair-geometry loop branches on the
 support and on the kernel's pieces) and keeps the default options.
 """

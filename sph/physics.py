@@ -63,7 +63,7 @@ from cutting.laws import (
     strain_increment,
 )
 
-from .smoothing_kernel import SIGMA_2D, grad_and_w_s, grad_factor, grad_factor_s, w_cubic
+from .smoothing_kernel import grad_factor, grad_factor_s, scales, w_cubic, w_cubic_s
 
 
 @njit(cache=True)
@@ -148,11 +148,10 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
             if h[j] == hi:  # h_ij = h_i: the particle's own normalisations
                 if r >= hi2:
                     continue
+                F = grad_factor_s(r, hi, ih, ksF)
                 if pW is not None:
-                    F, W = grad_and_w_s(r, hi, ih, ksF, ksW)
+                    W = w_cubic_s(r, ih, ksW)
                     pW[i, slot] = W
-                else:
-                    F = grad_factor_s(r, hi, ih, ksF)
             else:
                 hij = 0.5 * (hi + h[j])
                 if r >= 2.0 * hij:
@@ -225,15 +224,10 @@ def velocity_gradient(x, v, vol, h, nbr, nn, L, C, S, pj, pn, pF, pW, ks, side=N
 
 @njit(cache=True)
 def kernel_scales(h):
-    """(n, 3): ``(σ/h⁴, σ/h², 1/h)`` of each particle, as
-    :func:`~sph.smoothing_kernel.grad_factor` and :func:`~sph.smoothing_kernel.w_cubic` form
-    them (``σ = 10/(7π)``)."""
+    """(n, 3): each particle's :func:`~sph.smoothing_kernel.scales`, ``(σ/h⁴, σ/h², 1/h)``."""
     out = np.empty((h.shape[0], 3))
     for i in range(h.shape[0]):
-        ih = 1.0 / h[i]
-        out[i, 0] = SIGMA_2D * (ih * ih) * (ih * ih)
-        out[i, 1] = SIGMA_2D * ih * ih
-        out[i, 2] = ih
+        out[i, 0], out[i, 1], out[i, 2] = scales(h[i])
     return out
 
 

@@ -20,7 +20,6 @@ of steps; it keeps ``c``.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit, prange
 
 from cutting.laws import M_G, M_LAM, elastic_energy_density
@@ -29,14 +28,15 @@ from .jit import PAIR_PASS
 
 
 @njit(**PAIR_PASS)
-def conservative_smoothing(x, v, vol, minert, sig, dsig, S, pj, pn, pW, vcoef, coef, failed,
+def conservative_smoothing(x, v, vol, minert, sig, dsig, S, iS, pj, pn, pW, vcoef, coef, failed,
                            mat_id, mats, v_out, sig_out, visc_w, other_w):
     """Wen–Hicks–Swegle smoothing of velocity (pairwise central impulses, coefficient ``vcoef``)
     and of the stress increment of the step ``dsig`` (coefficient ``coef``) into v_out /
     sig_out; the kinetic and elastic energy it removes go to visc_w / other_w. Pairs inside
-    the support and their W: the step's pair geometry (:func:`sph.physics.velocity_gradient`)."""
+    the support and their W: the step's pair geometry (:func:`sph.physics.velocity_gradient`).
+    ``iS`` (n,): work array, filled with 1/S first (the pair loop is bound by the divider: one
+    division a pair left)."""
     n = x.shape[0]
-    iS = np.empty(n)  # 1/S: the pair loop is bound by the divider (one division a pair left)
     for i in prange(n):
         iS[i] = 1.0 / S[i]
     for i in prange(n):

@@ -22,24 +22,33 @@ SIGMA_2D = 10.0 / (7.0 * math.pi)
 
 
 @njit(cache=True)
+def scales(h):
+    """``(σ/h⁴, σ/h², 1/h)``: the normalisations of :func:`grad_factor_s` and
+    :func:`w_cubic_s` and the reciprocal they take, formed once here for every caller (a
+    particle's own are set up once, :func:`sph.physics.kernel_scales`), so a cached value and a
+    direct evaluation are the same bits."""
+    ih = 1.0 / h
+    return SIGMA_2D * (ih * ih) * (ih * ih), SIGMA_2D * ih * ih, ih
+
+
+@njit(cache=True)
 def w_cubic(r, h):
     """W(r, h) [1/m²] of the 2D cubic spline."""
-    ih = 1.0 / h
-    return w_cubic_s(r, ih, SIGMA_2D * ih * ih)
+    _, sW, ih = scales(h)
+    return w_cubic_s(r, ih, sW)
 
 
 @njit(cache=True)
 def grad_factor(r, h):
     """F = (1/r) ∂W/∂r [1/m⁴]: ``∇_i W_ij = F (x_i − x_j)``; F ≤ 0 inside the support."""
-    ih = 1.0 / h
-    return grad_factor_s(r, h, ih, SIGMA_2D * (ih * ih) * (ih * ih))
+    sF, _, ih = scales(h)
+    return grad_factor_s(r, h, ih, sF)
 
 
 @njit(cache=True)
 def w_cubic_s(r, ih, s):
-    """:func:`w_cubic` with ``ih = 1/h`` and the normalisation ``s = σ/h²`` given (a
-    particle's own, set up once: h is constant in time); the same operations, so the same
-    bits."""
+    """:func:`w_cubic` with ``ih = 1/h`` and the normalisation ``s = σ/h²`` given
+    (:func:`scales`)."""
     q = r * ih
     if q < 1.0:
         return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
@@ -51,7 +60,7 @@ def w_cubic_s(r, ih, s):
 
 @njit(cache=True)
 def grad_factor_s(r, h, ih, s):
-    """:func:`grad_factor` with ``ih = 1/h`` and ``s = σ/h⁴`` given (see :func:`w_cubic_s`).
+    """:func:`grad_factor` with ``ih = 1/h`` and ``s = σ/h⁴`` given (:func:`scales`).
     ``q = r·(1/h)`` and, on the outer piece, ``1/q = h/r``: one division a pair (the pair
     passes are bound by the divider)."""
     q = r * ih
@@ -61,16 +70,3 @@ def grad_factor_s(r, h, ih, s):
         t = 2.0 - q
         return -0.75 * s * t * t * (h / r)
     return 0.0
-
-
-@njit(cache=True)
-def grad_and_w_s(r, h, ih, sF, sW):
-    """``(grad_factor_s(r, h, ih, sF), w_cubic_s(r, ih, sW))`` with one ``q`` for both: the
-    same operations on the same values as the two functions, so the same bits."""
-    q = r * ih
-    if q < 1.0:
-        return sF * (-3.0 + 2.25 * q), sW * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-    if q < 2.0:
-        t = 2.0 - q
-        return -0.75 * sF * t * t * (h / r), 0.25 * sW * t * t * t
-    return 0.0, 0.0

@@ -78,8 +78,8 @@ def test_conservative_smoothing_conserves_momentum():
                          nl.pj, nl.pn, nl.pF, nl.pW, sim._ks)
     v2 = np.zeros_like(sim.v)
     conservative_smoothing(sim.x, sim.v, sim.vol, sim.minert, sim.sig,
-                           np.zeros_like(sim.sig), sim.S, nl.pj, nl.pn, nl.pW, 0.5, 0.5, None, sim.mat_id,
-                           sim.mats, v2, np.zeros_like(sim.sig), np.zeros(sim.n),
+                           np.zeros_like(sim.sig), sim.S, np.empty(sim.n), nl.pj, nl.pn, nl.pW,
+                           0.5, 0.5, None, sim.mat_id, sim.mats, v2, np.zeros_like(sim.sig), np.zeros(sim.n),
                            np.zeros(sim.n))
     sim.v[:] = v2
     P, L = sim.momentum()

@@ -162,3 +162,48 @@ def test_setting_threads_fixes_the_count():
         sim.step()
         assert numba.get_num_threads() == 1
     assert sim.thread_report() == {"rule": "fixed", "chosen": 1}
+
+
+def test_smoothing_pass_equals_its_formula_with_failed_particles():
+    """Problem: the branch-free, reassociated conservative-smoothing pass (:mod:`sph.smoothing`)
+    must still be the Wen–Hicks–Swegle update it documents. On the baseline at 4 across t0
+    after 200 steps (contact, graded spacings, the elastic tool), with a random velocity field,
+    a random stress increment Δσ and every seventh particle failed, the reference is the
+    direct sum over the step's pairs ``j`` of ``i`` (``nl.pj``, ``W = nl.pW``, S of the pass):
+
+        v'_i = v_i + Σ_j J_ij e_ij / m_i,   J_ij = 2 c_v μ_ij ω_ij ((v_j − v_i)·e_ij) / |e_ij|²,
+        e_ij = x_i − x_j,  μ_ij = m_i m_j / (m_i + m_j),  ω_ij = ½ W_ij (V_j/S_i + V_i/S_j);
+        σ'_i = σ_i + Σ_j c V_j W_ij / S_i (Δσ_j − Δσ_i) over pairs with neither failed,
+
+    and a failed particle keeps σ' = σ exactly. Agreement to 1e-12 of the largest change
+    (the sums are reassociated: only their rounding may differ)."""
+    from sph.smoothing import conservative_smoothing
+
+    sim = _advance_into_contact(_baseline(), 200)
+    nl, n = sim.nl, sim.n
+    rng = np.random.default_rng(11)
+    v = rng.normal(size=(n, 2))
+    dsig = rng.normal(size=(n, 4)) * 1e6
+    failed = (np.arange(n) % 7 == 0).astype(np.uint8)
+    cv, c = 0.2, 0.3
+    vo, so = np.zeros((n, 2)), np.zeros((n, 4))
+    conservative_smoothing(sim.x, v, sim.vol, sim.minert, sim.sig, dsig, sim.S, np.empty(n),
+                           nl.pj, nl.pn, nl.pW, cv, c, failed, sim.mat_id, sim.mats, vo, so,
+                           np.zeros(n), np.zeros(n))
+    m, V, S = sim.minert, sim.vol, sim.S
+    dv_ref, ds_ref = np.zeros((n, 2)), np.zeros((n, 4))
+    for i in range(n):
+        for k in range(nl.pn[i]):
+            j = nl.pj[i, k]
+            w = nl.pW[i, k]
+            e = sim.x[i] - sim.x[j]
+            om = 0.5 * w * (V[j] / S[i] + V[i] / S[j])
+            mu = m[i] * m[j] / (m[i] + m[j])
+            dv_ref[i] += 2 * cv * mu * om * np.dot(v[j] - v[i], e) / np.dot(e, e) * e / m[i]
+            if not failed[i] and not failed[j]:
+                ds_ref[i] += c * V[j] * w / S[i] * (dsig[j] - dsig[i])
+    assert np.abs(vo - (v + dv_ref)).max() <= 1e-12 * np.abs(dv_ref).max()
+    assert np.abs(so - (sim.sig + ds_ref)).max() <= 1e-12 * np.abs(ds_ref).max()
+    f = failed != 0
+    assert np.array_equal(so[f], sim.sig[f])
+    assert np.abs(ds_ref[~f]).max() > 0.0  # the blend did act on the others
