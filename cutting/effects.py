@@ -102,8 +102,9 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                                  "stress, pairwise so momentum is conserved",
        sph={"coefficient": Param(0.05, "blend fraction towards the kernel average per step",
                                  ge=0.0, le=1.0)}),
-    _e("artificial_stress", "Monaghan (2000) artificial stress against tensile instability; "
-                            "needs artificial_viscosity: alone it pumps energy into "
+    _e("artificial_stress", "Monaghan (2000) artificial stress against tensile instability, "
+                            "on the workpiece (the elastic tool is left out); needs "
+                            "artificial_viscosity: alone it pumps energy into "
                             "grid-scale noise (not a conservative force)",
        sph={"epsilon": Param(0.3, "ε of Monaghan 2000 / Gray, Monaghan & Swift 2001", ge=0.0),
             "exponent": Param(4.0, "n in (W(r)/W(Δp))^n", gt=0.0)}),

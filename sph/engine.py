@@ -204,11 +204,13 @@ class Simulation(ChosenThreads):
         for phase in ("smoothing", "tearing"):
             for hook in self._hooks[phase]:
                 hook(self, 0.0 if first else dt)
-        ph.stress_matrix(self.sig, self.rho, self.C, self.A, self.R, self.as_eps)
+        ph.stress_matrix(self.sig, self.rho, self.C, self.A, self.R, self.as_eps, self.body,
+                         self.tool)
+        as_n = None if self.as_n == 4.0 else self.as_n  # n = 4: squarings, compiled apart
         ph.internal_force(self.x, self.v, self.vol, self.mass, self.rho, self.h, self.c0,
                           self.A, nl.pj, nl.pn, nl.pF, nl.pW, self.force, self.av, self.visc_w, self.R,
-                          self.as_n, 1.0 / self.h_over_dx, self.other_w, dt, pcn,
-                          self.sig if pp else None)
+                          as_n, 1.0 / self.h_over_dx, self.other_w, dt, pcn,
+                          self.sig if pp else None, self.as_w)
         dtc = 0.0 if first else dt  # work and slip of the step: none before the first
         for phase in ("contact", "forces"):
             for hook in self._hooks[phase]:

@@ -15,10 +15,13 @@ from .smoothing_kernel import w_cubic
 
 
 @njit(cache=True, parallel=True)
-def stress_matrix(sig, rho, C, A, R, as_eps):
+def stress_matrix(sig, rho, C, A, R, as_eps, body=None, as_skip=-1):
     """The stress matrix ``A = σ C`` read by :func:`internal_force` (σ when C is None) and,
     when R is not None, Monaghan's artificial stress ``R = −ε σ'/ρ²`` on the tensile principal
-    stresses σ' (rotated back to x, y)."""
+    stresses σ' (rotated back to x, y), zero on the particles of body ``as_skip``: the engine
+    leaves the elastic tool out (at small strain it shows no tensile instability; with the
+    term on it, its lattice paired up from 1.5 t0 of travel at 24 across t0, and the chip's
+    force moved with it: notes/issue10_artificial_stress.md)."""
     n = sig.shape[0]
     for i in prange(n):
         sxx = sig[i, 0]
@@ -34,21 +37,24 @@ def stress_matrix(sig, rho, C, A, R, as_eps):
             A[i, 1] = sxy
             A[i, 2] = sxy
             A[i, 3] = syy
-        if R is not None:
-            # principal in-plane stresses and directions; R' = −ε σ'/ρ² where σ' > 0
+        if R is not None and body is not None and body[i] == as_skip:
+            R[i, 0] = 0.0
+            R[i, 1] = 0.0
+            R[i, 2] = 0.0
+        elif R is not None:
+            # principal in-plane stresses s1 ≥ s2; R' = −ε σ'/ρ² where σ' > 0, rotated back
+            # without angles: R = r2 I + (r1 − r2) P1, P1 = (σ − s2 I)/(s1 − s2)
             cc = 0.5 * (sxx + syy)
             rr = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
-            th = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
-            ct = math.cos(th)
-            st = math.sin(th)
             s1 = cc + rr
             s2 = cc - rr
             ir2 = 1.0 / (rho[i] * rho[i])
             r1 = -as_eps * s1 * ir2 if s1 > 0.0 else 0.0
             r2 = -as_eps * s2 * ir2 if s2 > 0.0 else 0.0
-            R[i, 0] = r1 * ct * ct + r2 * st * st
-            R[i, 1] = r1 * st * st + r2 * ct * ct
-            R[i, 2] = (r1 - r2) * st * ct
+            a = (r1 - r2) / (2.0 * rr) if rr > 0.0 else 0.0
+            R[i, 0] = r2 + a * (sxx - s2)
+            R[i, 1] = r2 + a * (syy - s2)
+            R[i, 2] = a * sxy
 
 
 @njit(cache=True, error_model="numpy")
@@ -65,11 +71,14 @@ def monaghan_q(i, j, v, ex, ey, r2, hij, c0, rho, mass, av):
 
 @njit(**PAIR_PASS)
 def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, visc_w, R, as_n,
-                   as_wdp, other_w, dt, pcn=None, sig=None):
+                   as_wdp, other_w, dt, pcn=None, sig=None, as_w=None):
     """Force (n, 2) [N/m] from the stress matrix A, plus Monaghan viscosity (``av`` = (α, β),
     or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
-    mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, ``as_wdp`` = q of
-    the initial spacing Δp/h). Dissipation of the numerical terms goes to visc_w / other_w.
+    mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, None for the
+    usual n = 4, ``as_wdp`` = q of the initial spacing Δp/h). The work of the numerical terms
+    goes to visc_w, and to ``as_w`` for the artificial stress (other_w when None): that term
+    is not conservative, and in plastic flow it feeds energy in (its work is negative:
+    notes/issue10_artificial_stress.md).
     Pairs and kernel values: the step's pair geometry of :func:`velocity_gradient`.
 
     Pairs across an open crack (``pcn`` not None, :func:`sph.physics.velocity_gradient`)
@@ -83,6 +92,8 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
     part in L, so the work of that pressure is not stress work: it goes to other_w."""
     n = x.shape[0]
     cap = pj.shape[1]
+    # W(Δp, h_ij) = W(Δp/h, 1)/h_ij²: f_ij = W_ij/W(Δp, h_ij) = W_ij h_ij² / W(Δp/h, 1)
+    iw0 = 1.0 / w_cubic(as_wdp, 1.0)
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
@@ -115,14 +126,19 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
                 fvx -= q * gx
                 fvy -= q * gy
             if R is not None:
-                if r2 > 0.0:
-                    rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
-                          + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / r2
-                    if rn != 0.0:
-                        fq = (pW[i, k] / w_cubic(as_wdp * hij, hij)) ** as_n
-                        q = mass[i] * mass[j] * rn * fq
-                        fax += q * gx
-                        fay += q * gy
+                # branch-free (most pairs have R_i + R_j = 0, at random): r2 + 1e-12 h_ij²
+                # keeps a coincident pair (e = 0, so rn = 0) finite
+                rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
+                      + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / (r2 + 1e-12 * hij * hij)
+                fq = pW[i, k] * hij * hij * iw0
+                if as_n is None:  # n = 4 (pruned at compile time: a power in the
+                    fq = fq * fq      # loop, even one never taken, costs 3× the pass)
+                    fq = fq * fq
+                else:
+                    fq = fq ** as_n
+                q = mass[i] * mass[j] * rn * fq
+                fax += q * gx
+                fay += q * gy
         if pcn is not None:
             fpx = 0.0
             fpy = 0.0
@@ -152,4 +168,7 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
         if visc_w is not None:
             visc_w[i] -= (fvx * v[i, 0] + fvy * v[i, 1]) * dt
         if R is not None:
-            other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
+            if as_w is not None:
+                as_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
+            else:
+                other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt

@@ -114,7 +114,7 @@ class SPHEngine:
             "tearing_stress": sim.tear_stress,
             "dissipation": {name: float(np.sum(w)) for name, w in (
                 ("artificial_viscosity", sim.visc_w), ("conservative_smoothing", sim.cs_w),
-                ("particle_shifting", sim.shift_w))
+                ("particle_shifting", sim.shift_w), ("artificial_stress", sim.as_w))
                 if w is not None},
             "threads": sim.threads,
             "thread_choice": sim.thread_report(),

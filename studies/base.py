@@ -63,9 +63,11 @@ def stopped_note(rep, done: dict) -> None:
                  "standard error under the tolerance; their steady values are over the "
                  "travel run, their pictures at its end): " + "; ".join(runs) + ".")
         rep.text()
-#: short names of the numerical dissipation terms of a summary's ``work_shares``
+#: short names of the numerical dissipation terms of a summary's ``work_shares`` (a negative
+#: share is energy the term fed in: the artificial stress, "AS", in plastic flow)
 DISSIPATION_NAMES = {"artificial_viscosity": "AV", "conservative_smoothing": "CS",
-                     "bulk_viscosity": "bulk visc.", "particle_shifting": "shift"}
+                     "bulk_viscosity": "bulk visc.", "particle_shifting": "shift",
+                     "artificial_stress": "AS"}
 
 
 def percent(share):

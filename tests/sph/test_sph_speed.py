@@ -207,3 +207,69 @@ def test_smoothing_pass_equals_its_formula_with_failed_particles():
     f = failed != 0
     assert np.array_equal(so[f], sim.sig[f])
     assert np.abs(ds_ref[~f]).max() > 0.0  # the blend did act on the others
+
+
+def test_artificial_stress_tensor_is_the_tensile_part_of_sigma():
+    """Problem: Monaghan's artificial stress ``R = −ε Σ_k ⟨σ_k⟩ n_k n_kᵀ / ρ²`` (σ_k, n_k the
+    in-plane principal stresses and directions, ⟨·⟩ the positive part) from
+    :func:`sph.forces.stress_matrix`, written without angles (``R = r₂ I + (r₁ − r₂) P₁``),
+    equals the spectral form from ``numpy.linalg.eigh`` for 400 random in-plane stress states
+    (both principal stresses tensile, both compressive, mixed, pure shear, isotropic) to 1e-12
+    of |R|; and R = 0 on the particles of the body left out (the engine's tool)."""
+    from sph.forces import stress_matrix
+
+    rng = np.random.default_rng(3)
+    n = 400
+    sig = rng.normal(0.0, 300e6, (n, 4))
+    sig[0, :] = [200e6, 200e6, 0.0, 0.0]  # isotropic tension: rr = 0
+    sig[1, :] = [-50e6, -50e6, 0.0, 0.0]
+    sig[2, :] = [0.0, 0.0, 0.0, 100e6]  # pure shear
+    rho = rng.uniform(2600.0, 2800.0, n)
+    A = np.zeros((n, 4))
+    R = np.zeros((n, 3))
+    eps = 0.3
+    body = (np.arange(n) % 5 == 4).astype(np.int32)  # every fifth particle on body 1
+    stress_matrix(sig, rho, None, A, R, eps, body, 1)
+    assert np.all(R[body == 1] == 0.0) and np.abs(R[body == 0]).max() > 0.0
+    stress_matrix(sig, rho, None, A, R, eps)
+    for i in range(n):
+        s = np.array([[sig[i, 0], sig[i, 3]], [sig[i, 3], sig[i, 1]]])
+        w, q = np.linalg.eigh(s)
+        want = -eps * (q * np.maximum(w, 0.0)) @ q.T / rho[i] ** 2
+        got = np.array([[R[i, 0], R[i, 2]], [R[i, 2], R[i, 1]]])
+        assert np.allclose(got, want, rtol=0.0, atol=1e-12 * max(np.abs(want).max(), 1.0))
+
+
+def test_artificial_stress_power_four_equals_the_general_power():
+    """Problem: the internal force with the usual exponent n = 4 (``as_n`` None: two
+    squarings, compiled apart) equals the one with the general power ``f ** 4.0`` to 1e-12 of
+    the largest force, on the baseline at 4 across t0 with artificial stress after 200 steps
+    in contact; the artificial-stress term is not zero there, and its work, booked apart in
+    ``as_w`` (the summary's ``dissipation.artificial_stress``), is ``−Δt (f_AS · v)`` per
+    particle with ``f_AS`` the force with the term less the force without it (to 1e-9 of the
+    largest value)."""
+    from sph.physics import internal_force
+
+    scene = sc.load("baseline", ["sph.effects.artificial_stress={epsilon = 0.3, exponent = 4.0}"]
+                    ).with_resolution(4)
+    sim = build(scene)
+    sim.x[sim.body == sim.work, 0] += 1.2 * scene.fine_spacing
+    sim.nl.build(sim.x, sim.h, sim.body)
+    _advance_into_contact(sim, 200)
+    nl = sim.nl
+
+    def force(R, as_n, as_w=None):
+        f = np.zeros_like(sim.force)
+        internal_force(sim.x, sim.v, sim.vol, sim.mass, sim.rho, sim.h, sim.c0, sim.A, nl.pj,
+                       nl.pn, nl.pF, nl.pW, f, sim.av, np.zeros(sim.n), R, as_n,
+                       1.0 / sim.h_over_dx, np.zeros(sim.n), sim.dt, None, None, as_w)
+        return f
+
+    w = np.zeros(sim.n)
+    f4, fg, f0 = force(sim.R, None, w), force(sim.R, 4.0), force(None, None)
+    scale = np.abs(f4).max()
+    assert np.abs(f4 - fg).max() <= 1e-12 * scale
+    assert np.abs(f4 - f0).max() > 1e-6 * scale
+    want = -sim.dt * np.sum((f4 - f0) * sim.v, axis=1)
+    assert np.abs(want).max() > 0.0
+    assert np.abs(w - want).max() <= 1e-9 * np.abs(want).max()
