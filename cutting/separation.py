@@ -135,12 +135,7 @@ def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -
                          key=f"{key}.model", file=file)
     on = [c for c in CRITERIA if c in effects]
     if sep.model == "crack" and method == "sph":
-        # passes that read the full neighbour list would see the pairs across the open crack
-        if "particle_shifting" in effects:
-            raise SceneError("'crack' opens pairs across the cut line, but particle shifting "
-                             "reads every neighbour (it would shift across the crack): switch "
-                             "particle_shifting off or choose 'cut_line'", key=f"{key}.model",
-                             file=file)
+        # particle shifting leaves the pairs across the open crack out (sph.shifting.across)
         if (effects.get("failure") or {}).get("stress") == "kernel_average":
             raise SceneError("'crack' reads the torn particle's own stress: the failure "
                              "effect's stress = 'kernel_average' would average across the "

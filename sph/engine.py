@@ -170,9 +170,11 @@ class Simulation(ChosenThreads):
         self._threads = int(threads) if threads else self._chooser.threads_for_step()
         numba.set_num_threads(self._threads)
         # neighbours, time step
-        # W of the pairs is kept when a pass reads it: Shepard sums / smoothing, artificial stress
+        # W of the pairs is kept when a pass reads it: Shepard sums / smoothing, artificial
+        # stress, particle shifting
         self.nl = NeighbourList(n, skin=skin_factor * float(self.h.min()),
-                                kernel_values=self.S is not None or self.R is not None)
+                                kernel_values=(self.S is not None or self.R is not None
+                                               or self.shift_w is not None))
         self._hc = np.unique(np.column_stack([self.h, self.c]), axis=0)
         self._chunks = np.zeros((max(4 * numba.config.NUMBA_NUM_THREADS, 1), 2))
         self.t = 0.0

@@ -70,13 +70,17 @@ from numba import njit, prange
 
 from cutting.laws import M_G, M_LAM, elastic_energy_density
 
-from .smoothing_kernel import grad_factor, w_cubic
+from .smoothing_kernel import w_cubic
 
 
 @njit(cache=True, parallel=True)
-def surface_pass(x, h, mass, rho, nbr, nn, S, nrm, uni):
+def surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni):
     """Shepard sum S_i (self included), the unit direction of ∇S_i in ``nrm`` (zero when ∇S_i
-    vanishes) and ``uni[i]`` = 1 when every neighbour has particle i's smoothing length."""
+    vanishes) and ``uni[i]`` = 1 when every neighbour has particle i's smoothing length.
+    Pairs and kernel values: the step's pair geometry of
+    :func:`sph.physics.velocity_gradient` (the same positions: shifting runs after the
+    forces), which holds the pairs inside the support and leaves out those across an open
+    crack (separation ``crack``): its faces are free surfaces here."""
     n = x.shape[0]
     for i in prange(n):
         xi = x[i, 0]
@@ -86,21 +90,15 @@ def surface_pass(x, h, mass, rho, nbr, nn, S, nrm, uni):
         gx = 0.0
         gy = 0.0
         same = 1
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            ex = xi - x[j, 0]
-            ey = yi - x[j, 1]
-            r = math.sqrt(ex * ex + ey * ey)
-            hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij:
-                continue
+        for k in range(pn[i]):
+            j = pj[i, k]
             if abs(h[j] - hi) > 1e-9 * hi:
                 same = 0
             Vj = mass[j] / rho[j]
-            s += Vj * w_cubic(r, hij)
-            F = grad_factor(r, hij)
-            gx += Vj * F * ex
-            gy += Vj * F * ey
+            s += Vj * pW[i, k]
+            F = pF[i, k]
+            gx += Vj * F * (xi - x[j, 0])
+            gy += Vj * F * (yi - x[j, 1])
         S[i] = s
         g = math.sqrt(gx * gx + gy * gy)
         nrm[i, 0] = gx / g if g > 0.0 else 0.0
@@ -113,44 +111,23 @@ def _clip(a, lo, hi):
     return min(max(a, lo), hi)
 
 
-@njit(cache=True)
-def _range(i, j, sig, v, rho, eqps, T, lo, hi, first):
-    """Widen row i of the neighbour range ``lo``/``hi`` (n, 9) by particle j's fields (σ 0–3,
-    v 4–5, ρ 6, ε̄p 7, T 8; ``first``: start it from them)."""
-    for a in range(9):
-        if a < 4:
-            val = sig[j, a]
-        elif a < 6:
-            val = v[j, a - 4]
-        elif a == 6:
-            val = rho[j]
-        elif a == 7:
-            val = 0.0
-            if eqps is not None:
-                val = eqps[j]
-        else:
-            val = 0.0
-            if T is not None:
-                val = T[j]
-        if first:
-            lo[i, a] = val
-            hi[i, a] = val
-        else:
-            lo[i, a] = min(lo[i, a], val)
-            hi[i, a] = max(hi[i, a], val)
-
-
 @njit(cache=True, parallel=True)
-def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, nbr, nn, mask, S,
-               nrm, uni, dcoef, cap, rep, q0, surface, mat_id, mats, x_out, v_out, rho_out,
-               sig_out, eq_out, T_out, dr, shift_w, gf, flo, fhi):
+def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn, pF, pW, mask,
+               S, nrm, uni, dcoef, cap, rep, q0, surface, mat_id, mats, x_out, v_out, rho_out,
+               sig_out, eq_out, T_out, dr, shift_w):
     """Shift of every particle (``dcoef`` = A U Δt, ``cap`` × spacing at most, ``rep`` = R,
     ``q0`` = Δp/h) and its Taylor-carried state into the ``*_out`` arrays; the shift in ``dr``;
-    the kinetic and elastic energy it removes added to ``shift_w``; ``gf`` (n, 18), ``flo``,
-    ``fhi`` (n, 9) scratch for the gradient sums and the neighbour range of each field.
+    the kinetic and elastic energy it removes added to ``shift_w``. Two loops over a
+    particle's pairs: the concentration gradient, B and the surface test give the shift δr;
+    then, only for a particle that moves, ``δr · ∇φ = Σ_j V_j (φ_j − φ_i) (∇W_ij · Cᵀδr)``
+    for each field φ and the range of φ over the particle and its neighbours (the state stays
+    in registers: a third of the cost of keeping 18 gradient sums in memory).
     ``eqps``/``T`` (and their outputs) are None when their effect is off, ``failed`` when
-    failure is off (failed particles are not shifted)."""
+    failure is off (failed particles are not shifted). Pairs: as :func:`surface_pass` (no
+    gradient, concentration or range across an open crack)."""
     n = x.shape[0]
+    # W(Δp, h_ij) = W(Δp/h, 1)/h_ij²: the repulsion's W_ij/W(Δp, h_ij) = W_ij h_ij² / W(q0, 1)
+    iw0 = 1.0 / w_cubic(q0, 1.0)
     for i in prange(n):
         x_out[i, 0] = x[i, 0]
         x_out[i, 1] = x[i, 1]
@@ -165,7 +142,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, nbr, n
             T_out[i] = T[i]
         dr[i, 0] = 0.0
         dr[i, 1] = 0.0
-        if mask[i] == 0 or uni[i] == 0 or nn[i] == 0:
+        if mask[i] == 0 or uni[i] == 0 or pn[i] == 0:
             continue
         if failed is not None:
             if failed[i] != 0:
@@ -179,23 +156,16 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, nbr, n
         b11 = 0.0
         cx = 0.0
         cy = 0.0
-        # Σ V_j (φ_j − φ_i) ∇W for φ = σxx, σyy, σzz, σxy, vx, vy, ρ, ε̄p, T
-        for a in range(18):
-            gf[i, a] = 0.0
-        _range(i, i, sig, v, rho, eqps, T, flo, fhi, True)
         near = S[i] < surface
         nx = nrm[i, 0]
         ny = nrm[i, 1]
         rnear = 1e300
-        for k in range(nn[i]):
-            j = nbr[i, k]
+        for k in range(pn[i]):
+            j = pj[i, k]
             ex = xi - x[j, 0]
             ey = yi - x[j, 1]
-            r = math.sqrt(ex * ex + ey * ey)
             hij = 0.5 * (hi + h[j])
-            if r >= 2.0 * hij:
-                continue
-            F = grad_factor(r, hij)
+            F = pF[i, k]
             gx = F * ex
             gy = F * ey
             Vj = mass[j] / rho[j]
@@ -203,34 +173,17 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, nbr, n
             b01 -= Vj * ex * gy
             b10 -= Vj * ey * gx
             b11 -= Vj * ey * gy
-            fw = 1.0 + rep * (w_cubic(r, hij) / w_cubic(q0 * hij, hij)) ** 4
+            f2 = pW[i, k] * hij * hij * iw0
+            f2 = f2 * f2
+            fw = 1.0 + rep * (f2 * f2)
             cx += Vj * fw * gx
             cy += Vj * fw * gy
-            if S[i] >= surface and S[j] < surface and r < rnear:
+            r2 = ex * ex + ey * ey
+            if S[i] >= surface and S[j] < surface and r2 < rnear:
                 near = True
-                rnear = r
+                rnear = r2
                 nx = nrm[j, 0]
                 ny = nrm[j, 1]
-            _range(i, j, sig, v, rho, eqps, T, flo, fhi, False)
-            for a in range(4):
-                d = Vj * (sig[j, a] - sig[i, a])
-                gf[i, 2 * a] += d * gx
-                gf[i, 2 * a + 1] += d * gy
-            for a in range(2):
-                d = Vj * (v[j, a] - v[i, a])
-                gf[i, 8 + 2 * a] += d * gx
-                gf[i, 9 + 2 * a] += d * gy
-            d = Vj * (rho[j] - rho[i])
-            gf[i, 12] += d * gx
-            gf[i, 13] += d * gy
-            if eqps is not None:
-                d = Vj * (eqps[j] - eqps[i])
-                gf[i, 14] += d * gx
-                gf[i, 15] += d * gy
-            if T is not None:
-                d = Vj * (T[j] - T[i])
-                gf[i, 16] += d * gx
-                gf[i, 17] += d * gy
         sx = -dcoef * hi * cx
         sy = -dcoef * hi * cy
         if near:
@@ -257,22 +210,89 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, nbr, n
         # δr · ∇φ with ∇φ = C G:  δr · C G = (Cᵀ δr) · G
         tx = c00 * sx + c10 * sy
         ty = c01 * sx + c11 * sy
+        # the fields at i (σxx, σyy, σzz, σxy, vx, vy, ρ, ε̄p, T), their steps along δr and
+        # their range over i and its neighbours
+        s0 = sig[i, 0]
+        s1 = sig[i, 1]
+        s2 = sig[i, 2]
+        s3 = sig[i, 3]
+        u0 = v[i, 0]
+        u1 = v[i, 1]
+        p0 = rho[i]
+        q_e = 0.0
+        q_t = 0.0
+        if eqps is not None:
+            q_e = eqps[i]
+        if T is not None:
+            q_t = T[i]
+        d_s0 = d_s1 = d_s2 = d_s3 = d_u0 = d_u1 = d_p = d_e = d_t = 0.0
+        lo_s0 = hi_s0 = s0
+        lo_s1 = hi_s1 = s1
+        lo_s2 = hi_s2 = s2
+        lo_s3 = hi_s3 = s3
+        lo_u0 = hi_u0 = u0
+        lo_u1 = hi_u1 = u1
+        lo_p = hi_p = p0
+        lo_e = hi_e = q_e
+        lo_t = hi_t = q_t
+        for k in range(pn[i]):
+            j = pj[i, k]
+            w = mass[j] / rho[j] * pF[i, k] * ((xi - x[j, 0]) * tx + (yi - x[j, 1]) * ty)
+            fv = sig[j, 0]
+            d_s0 += (fv - s0) * w
+            lo_s0 = min(lo_s0, fv)
+            hi_s0 = max(hi_s0, fv)
+            fv = sig[j, 1]
+            d_s1 += (fv - s1) * w
+            lo_s1 = min(lo_s1, fv)
+            hi_s1 = max(hi_s1, fv)
+            fv = sig[j, 2]
+            d_s2 += (fv - s2) * w
+            lo_s2 = min(lo_s2, fv)
+            hi_s2 = max(hi_s2, fv)
+            fv = sig[j, 3]
+            d_s3 += (fv - s3) * w
+            lo_s3 = min(lo_s3, fv)
+            hi_s3 = max(hi_s3, fv)
+            fv = v[j, 0]
+            d_u0 += (fv - u0) * w
+            lo_u0 = min(lo_u0, fv)
+            hi_u0 = max(hi_u0, fv)
+            fv = v[j, 1]
+            d_u1 += (fv - u1) * w
+            lo_u1 = min(lo_u1, fv)
+            hi_u1 = max(hi_u1, fv)
+            fv = rho[j]
+            d_p += (fv - p0) * w
+            lo_p = min(lo_p, fv)
+            hi_p = max(hi_p, fv)
+            if eqps is not None:
+                fv = eqps[j]
+                d_e += (fv - q_e) * w
+                lo_e = min(lo_e, fv)
+                hi_e = max(hi_e, fv)
+            if T is not None:
+                fv = T[j]
+                d_t += (fv - q_t) * w
+                lo_t = min(lo_t, fv)
+                hi_t = max(hi_t, fv)
         dr[i, 0] = sx
         dr[i, 1] = sy
         x_out[i, 0] = xi + sx
         x_out[i, 1] = yi + sy
-        for a in range(4):
-            sig_out[i, a] = _clip(sig[i, a] + tx * gf[i, 2 * a] + ty * gf[i, 2 * a + 1],
-                                  flo[i, a], fhi[i, a])
-        nvx = _clip(v[i, 0] + tx * gf[i, 8] + ty * gf[i, 9], flo[i, 4], fhi[i, 4])
-        nvy = _clip(v[i, 1] + tx * gf[i, 10] + ty * gf[i, 11], flo[i, 5], fhi[i, 5])
+        sig_out[i, 0] = _clip(s0 + d_s0, lo_s0, hi_s0)
+        sig_out[i, 1] = _clip(s1 + d_s1, lo_s1, hi_s1)
+        sig_out[i, 2] = _clip(s2 + d_s2, lo_s2, hi_s2)
+        sig_out[i, 3] = _clip(s3 + d_s3, lo_s3, hi_s3)
+        nvx = _clip(u0 + d_u0, lo_u0, hi_u0)
+        nvy = _clip(u1 + d_u1, lo_u1, hi_u1)
         v_out[i, 0] = nvx
         v_out[i, 1] = nvy
-        rho_out[i] = _clip(rho[i] + tx * gf[i, 12] + ty * gf[i, 13], flo[i, 6], fhi[i, 6])
+        rho_out[i] = _clip(p0 + d_p, lo_p, hi_p)
         if eqps is not None:
-            eq_out[i] = _clip(eqps[i] + tx * gf[i, 14] + ty * gf[i, 15], flo[i, 7], fhi[i, 7])
+            eq_out[i] = _clip(q_e + d_e, lo_e, hi_e)
         if T is not None:
-            T_out[i] = _clip(T[i] + tx * gf[i, 16] + ty * gf[i, 17], flo[i, 8], fhi[i, 8])
+            T_out[i] = _clip(q_t + d_t, lo_t, hi_t)
         lam = mats[mat_id[i], M_LAM]
         G = mats[mat_id[i], M_G]
         e0 = mass[i] / rho[i] * elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2],

@@ -180,15 +180,74 @@ def test_crack_is_a_separation_model_of_both_methods():
     assert e.value.key == "separation.zone"
 
 
-@pytest.mark.parametrize("extra", ["sph.effects.particle_shifting=true",
-                                   'effects.failure={stress = "kernel_average"}'])
+@pytest.mark.parametrize("extra", ['effects.failure={stress = "kernel_average"}'])
 def test_crack_refuses_the_passes_that_would_read_across_it(extra):
-    """Particle shifting and the kernel-averaged tearing stress read every neighbour, the
-    pairs across the open crack too: with ``crack`` they are refused, one SceneError naming
-    the separation key; with ``cut_line`` they are accepted."""
+    """The kernel-averaged tearing stress reads every neighbour, the pairs across the open
+    crack too: with ``crack`` it is refused, one SceneError naming the separation key; with
+    ``cut_line`` it is accepted. (Particle shifting leaves those pairs out and is accepted:
+    :func:`test_shifting_sees_the_open_crack_as_a_free_surface`.)"""
     from cutting import scene as sc
     from cutting.errors import SceneError
     with pytest.raises(SceneError, match="crack") as e:
         sc.load("baseline", [extra]).check_method("sph")
     assert e.value.key == "separation.model"
     sc.load("baseline", [extra, 'separation.model="cut_line"']).check_method("sph")
+
+
+def test_shifting_sees_the_open_crack_as_a_free_surface():
+    """Problem: a square lattice (spacing Δ, h = 1.3 Δ, 12 × 12 particles, unit density and
+    mass Δ²) split at y = 0 into the sides −1 / +1, every particle parted (the open crack of
+    separation ``crack``). The shifting's Shepard sum (:func:`sph.shifting.surface_pass`) reads
+    the step's pair geometry (:func:`sph.physics.velocity_gradient`), which leaves the pairs
+    across the crack out: the rows either side of the crack then have the Shepard sum of the
+    lattice's outer rows (top and bottom faces, the same free-surface sum by symmetry) to
+    1e-12, below the shifting's surface threshold, and their ∇S points away from the crack
+    (into their side); with no crack those rows are bulk (S of the interior rows, 1e-12)."""
+    from sph.physics import kernel_scales, velocity_gradient
+    from sph.shifting import surface_pass
+
+    m = 12
+    d = 1.0
+    g = (np.arange(m) - (m - 1) / 2) * d
+    X, Y = np.meshgrid(g, g)
+    x = np.column_stack([X.ravel(), Y.ravel()])
+    n = len(x)
+    h = np.full(n, 1.3 * d)
+    mass = np.full(n, d * d)
+    rho = np.ones(n)
+    r = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(-1))
+    cap = 40
+    nbr = np.zeros((n, cap), np.int64)
+    nn = np.zeros(n, np.int64)
+    for i in range(n):
+        js = np.flatnonzero((r[i] < 2.9 * d) & (np.arange(n) != i))  # a skin beyond 2h
+        nn[i] = len(js)
+        nbr[i, :len(js)] = js
+    side = np.where(x[:, 1] > 0, 1, -1).astype(np.int8)
+    parted = np.ones(n, np.uint8)
+    col = np.abs(x[:, 0]) < 2.0 * d  # away from the left and right faces
+    lo, hi = np.isclose(x[:, 1], -0.5 * d), np.isclose(x[:, 1], 0.5 * d)
+    top = np.isclose(x[:, 1], g[-1])
+    mid = np.isclose(np.abs(x[:, 1]), 2.5 * d)
+
+    def shepard(crack):
+        pj = np.zeros((n, cap), np.int64)
+        pn = np.zeros(n, np.int64)
+        pF = np.zeros((n, cap))
+        pW = np.zeros((n, cap))
+        velocity_gradient(x, np.zeros((n, 2)), mass / rho, h, nbr, nn, np.zeros((n, 4)), None,
+                          None, pj, pn, pF, pW, kernel_scales(h),
+                          side if crack else None, parted if crack else None,
+                          np.zeros(n, np.int64) if crack else None)
+        S, nrm, uni = np.zeros(n), np.zeros((n, 2)), np.zeros(n, np.uint8)
+        surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni)
+        return S, nrm
+
+    S, nrm = shepard(True)
+    face = S[col & top]
+    assert np.allclose(S[col & hi], face, rtol=0, atol=1e-12)
+    assert np.allclose(S[col & lo], face, rtol=0, atol=1e-12)
+    assert face.max() < 0.95  # below the shifting's surface threshold
+    assert np.all(nrm[col & hi, 1] > 0.99) and np.all(nrm[col & lo, 1] < -0.99)
+    S, _ = shepard(False)
+    assert np.allclose(S[col & hi], S[col & mid].mean(), rtol=0, atol=1e-12)
