@@ -121,11 +121,15 @@ class Fig4(Study):
     title = "Fig. 4 — −45° rake: plastic strain and cleavage lines, stabilisation on and off"
     figure = ("Fig. 4: SPH simulation of cutting of Al 6061-T6 at a rake angle of −45°.")
     RES = {"quick": 6, "standard": 10, "full": 20}
-    VARIANTS = (("conservative smoothing on, artificial stress off", []),
-                ("both off", ["sph.effects.conservative_smoothing=false"]),
-                ("both on", ["sph.effects.artificial_stress=true"]),
+    # the report's SPH numerics: no particle shifting (the baseline's default since
+    # notes/issue10_artificial_stress.md), conservative smoothing and artificial stress on / off
+    NO_SHIFT = "sph.effects.particle_shifting=false"
+    VARIANTS = (("conservative smoothing on, artificial stress off", [NO_SHIFT]),
+                ("both off", [NO_SHIFT, "sph.effects.conservative_smoothing=false"]),
+                ("both on", [NO_SHIFT, "sph.effects.artificial_stress=true"]),
                 ("conservative smoothing off, artificial stress on",
-                 ["sph.effects.conservative_smoothing=false", "sph.effects.artificial_stress=true"]))
+                 [NO_SHIFT, "sph.effects.conservative_smoothing=false",
+                  "sph.effects.artificial_stress=true"]))
 
     def cases(self, level):
         # the whole travel: cleavage lines are counted over the substrate the scene's travel

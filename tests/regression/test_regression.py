@@ -16,6 +16,12 @@ a third of the travel has no steady window); the former
 ``cut_line`` case stays as ``sph-baseline-cut_line``, its pin unchanged (the ``cut_line`` path is
 bit for bit what it was).
 
+Re-pinned when the baseline gained particle shifting (A = 1, with ``crack``;
+notes/issue10_artificial_stress.md): ``sph-baseline`` Fc 137.49 → 121.45 kN/m (Ft 14.31 →
+6.54), inside the spread of the 6-across realisations with shifting (113.1–121.9 kN/m over
+three workpiece lengths); ``sph-baseline-cut_line`` 100.53 → 100.74 kN/m (its locus
+particles are not shifted).
+
 Tolerances: steady Fc and Ft within 3 % of the pinned Fc (the drift-test window mean of a
 noisy signal moves by about 1 % between thread counts), mass lost and particle/cell counts
 exact, status exact.

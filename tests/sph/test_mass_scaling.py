@@ -13,6 +13,11 @@ The separation model is set to ``cut_line`` here, the model this problem was wri
 built-in default is now ``crack``, for which the acceptance figure is not met: over three
 realisations each at 6 across t0, f = 25 gives 139.4 ± 2.1 N/mm and f = 1 126.2 ± 3.3,
 +10.5 % ± 3.2 % (``notes/edge_radius.md``, section 3), so this test keeps to ``cut_line``.
+Particle shifting is off, as when the figures above were measured. With the baseline's
+default since then (``crack`` with particle shifting) the figure is met over three
+realisations each: f = 25 118.9 ± 2.9, f = 1 119.8 ± 3.8 N/mm, −0.8 % ± 4.0 %
+(``notes/issue10_artificial_stress.md``); single realisations scatter by ±5 % at this
+resolution, too much for a one-run test.
 """
 
 import pytest
@@ -26,7 +31,8 @@ FACTORS = (1, 4, 25)
 def _fc(f, tmp_path):
     ms = "effects.mass_scaling=false" if f == 1 else f"effects.mass_scaling={{factor = {f}}}"
     scene = cutting.load("baseline", ["resolution.cells_across_t0=6", ms, "outputs.frames=2",
-                                      'separation.model="cut_line"'])
+                                      'separation.model="cut_line"',
+                                      "sph.effects.particle_shifting=false"])
     s = run(scene, tmp_path / f"f{f}", progress=False)
     assert s["status"] == "complete", s.get("error")
     assert s["steady"] is not None, "no steady window"

@@ -21,7 +21,8 @@ def elastic_only():
     return cutting.load("baseline", QUICK[:2] + [
         "effects.plasticity=false", "effects.failure=false", "effects.friction=false",
         "effects.elastic_tool=false", "sph.effects.artificial_viscosity=false",
-        "sph.effects.conservative_smoothing=false", "sph.effects.mass_scaling=false",
+        "sph.effects.conservative_smoothing=false", "sph.effects.particle_shifting=false",
+        "sph.effects.mass_scaling=false",
         "fem.effects.element_deletion=false"])
 
 

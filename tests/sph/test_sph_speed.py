@@ -18,8 +18,10 @@ TWO = numba.config.NUMBA_NUM_THREADS >= 2
 def _baseline(res=4):
     """The baseline at ``res`` across t0 (636 particles at 4, with the elastic tool), its
     workpiece moved 1.2 fine spacings nearer the tool at t = 0: contact, friction and plastic
-    flow within 200 steps (from the scene's own start, ~2000 steps of free flight first)."""
-    scene = sc.load("baseline", []).with_resolution(res)
+    flow within 200 steps (from the scene's own start, ~2000 steps of free flight first).
+    Particle shifting is off: it moves the particles after the pair passes of the step, so
+    the pair geometry read back after a step would not be that of the positions."""
+    scene = sc.load("baseline", ["sph.effects.particle_shifting=false"]).with_resolution(res)
     sim = build(scene)
     sim.x[sim.body == sim.work, 0] += 1.2 * scene.fine_spacing
     sim.nl.build(sim.x, sim.h, sim.body)

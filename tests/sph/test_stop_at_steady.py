@@ -11,7 +11,9 @@ of the full run's, bit for bit (the rule only ends the run; the steps are the sa
 Fc lies within two combined standard errors √(se_stop² + se_full²) of the full run's.
 The separation model is set to ``cut_line``, the model this run was measured with: with the
 built-in ``crack`` this run does not stop within its 6 t0 (the rule is never met; at 4 across
-the crack force still rises at 5 t0, ``tests/regression``).
+the crack force still rises at 5 t0, ``tests/regression``). Particle shifting is off, as in
+the measured run (the baseline has it since notes/issue10_artificial_stress.md; the test is of
+the stop rule).
 """
 
 import numpy as np
@@ -26,6 +28,7 @@ def _scene(on: bool):
     return sc.load("baseline-rigid", ["resolution.cells_across_t0=3",
                                       "effects.mass_scaling={factor = 25}", "outputs.frames=4",
                                       'separation.model="cut_line"',
+                                      "sph.effects.particle_shifting=false",
                                       f"outputs.stop_at_steady={'true' if on else 'false'}"])
 
 
