@@ -107,6 +107,13 @@ def surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni):
 
 
 @njit(cache=True)
+def _step(d, lo, hi, fj, fi, w):
+    """One neighbour's part of a field's Taylor step and range: ``d + (φ_j − φ_i) w`` and the
+    range widened by φ_j (inlined: the sums stay in registers)."""
+    return d + (fj - fi) * w, min(lo, fj), max(hi, fj)
+
+
+@njit(cache=True)
 def _clip(a, lo, hi):
     return min(max(a, lo), hi)
 
@@ -238,44 +245,17 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn
         for k in range(pn[i]):
             j = pj[i, k]
             w = mass[j] / rho[j] * pF[i, k] * ((xi - x[j, 0]) * tx + (yi - x[j, 1]) * ty)
-            fv = sig[j, 0]
-            d_s0 += (fv - s0) * w
-            lo_s0 = min(lo_s0, fv)
-            hi_s0 = max(hi_s0, fv)
-            fv = sig[j, 1]
-            d_s1 += (fv - s1) * w
-            lo_s1 = min(lo_s1, fv)
-            hi_s1 = max(hi_s1, fv)
-            fv = sig[j, 2]
-            d_s2 += (fv - s2) * w
-            lo_s2 = min(lo_s2, fv)
-            hi_s2 = max(hi_s2, fv)
-            fv = sig[j, 3]
-            d_s3 += (fv - s3) * w
-            lo_s3 = min(lo_s3, fv)
-            hi_s3 = max(hi_s3, fv)
-            fv = v[j, 0]
-            d_u0 += (fv - u0) * w
-            lo_u0 = min(lo_u0, fv)
-            hi_u0 = max(hi_u0, fv)
-            fv = v[j, 1]
-            d_u1 += (fv - u1) * w
-            lo_u1 = min(lo_u1, fv)
-            hi_u1 = max(hi_u1, fv)
-            fv = rho[j]
-            d_p += (fv - p0) * w
-            lo_p = min(lo_p, fv)
-            hi_p = max(hi_p, fv)
+            d_s0, lo_s0, hi_s0 = _step(d_s0, lo_s0, hi_s0, sig[j, 0], s0, w)
+            d_s1, lo_s1, hi_s1 = _step(d_s1, lo_s1, hi_s1, sig[j, 1], s1, w)
+            d_s2, lo_s2, hi_s2 = _step(d_s2, lo_s2, hi_s2, sig[j, 2], s2, w)
+            d_s3, lo_s3, hi_s3 = _step(d_s3, lo_s3, hi_s3, sig[j, 3], s3, w)
+            d_u0, lo_u0, hi_u0 = _step(d_u0, lo_u0, hi_u0, v[j, 0], u0, w)
+            d_u1, lo_u1, hi_u1 = _step(d_u1, lo_u1, hi_u1, v[j, 1], u1, w)
+            d_p, lo_p, hi_p = _step(d_p, lo_p, hi_p, rho[j], p0, w)
             if eqps is not None:
-                fv = eqps[j]
-                d_e += (fv - q_e) * w
-                lo_e = min(lo_e, fv)
-                hi_e = max(hi_e, fv)
+                d_e, lo_e, hi_e = _step(d_e, lo_e, hi_e, eqps[j], q_e, w)
             if T is not None:
-                fv = T[j]
-                d_t += (fv - q_t) * w
-                lo_t = min(lo_t, fv)
-                hi_t = max(hi_t, fv)
+                d_t, lo_t, hi_t = _step(d_t, lo_t, hi_t, T[j], q_t, w)
         dr[i, 0] = sx
         dr[i, 1] = sy
         x_out[i, 0] = xi + sx
