@@ -58,18 +58,22 @@ def test_variants_are_the_study_cases():
 
 
 def test_measure_recovers_the_known_cost_ratios():
-    """SPH quick baseline, seven effects: the stand-in step of a variant with k effects on
-    costs (1 + k) × 10 ms, so all on costs 80 ms, 'no plasticity' (plasticity and failure
-    off) 60 ms (ratio 0.75 exactly), any other 'no X' 70 ms (0.875). One step reaches the
+    """SPH quick baseline, n effects (eight: plasticity, failure, friction, elastic tool,
+    artificial viscosity, conservative smoothing, particle shifting, mass scaling): the
+    stand-in step of a variant with k effects on costs (1 + k) × 10 ms, so all on costs
+    (1 + n) × 10 ms, 'no plasticity' (plasticity and failure off) (n − 1) × 10 ms (ratio
+    (n − 1)/(n + 1) exactly), any other 'no X' n × 10 ms (n/(n + 1)). One step reaches the
     start time (dt = 1 s); blocks of 2 steps, 3 rounds."""
     scene = EffectCost().scenes("quick")["sph"]
+    n = len(scene.effects_for("sph"))
+    assert n == 8
     clock = Clock()
     got = et.measure(scene, "sph", block=2, rounds=3, start_t0=0.5, warmup=0,
                      build=lambda s, m: CostEngine(s, m, clock), clock=clock, cpu_clock=clock)
     v = got["variants"]
-    assert v["no plasticity"]["ratio"]["median"] == pytest.approx(0.75, rel=1e-12)
-    assert v["no friction"]["cpu_ratio"]["median"] == pytest.approx(0.875, rel=1e-12)
-    assert v["all on"]["s_per_step"]["median"] == pytest.approx(8 * UNIT, rel=1e-12)
+    assert v["no plasticity"]["ratio"]["median"] == pytest.approx((n - 1) / (n + 1), rel=1e-12)
+    assert v["no friction"]["cpu_ratio"]["median"] == pytest.approx(n / (n + 1), rel=1e-12)
+    assert v["all on"]["s_per_step"]["median"] == pytest.approx((n + 1) * UNIT, rel=1e-12)
     assert all(r["rounds"] == 3 and r["advance_steps"] == 1 and r["status"] is None
                for r in v.values())
     assert len(got["load_start"]) == 3 and len(got["load_end"]) == 3
