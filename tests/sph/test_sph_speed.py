@@ -15,13 +15,15 @@ from sph.smoothing_kernel import grad_factor, w_cubic
 TWO = numba.config.NUMBA_NUM_THREADS >= 2
 
 
-def _baseline(res=4):
+def _baseline(res=4, shift=True):
     """The baseline at ``res`` across t0 (636 particles at 4, with the elastic tool), its
     workpiece moved 1.2 fine spacings nearer the tool at t = 0: contact, friction and plastic
     flow within 200 steps (from the scene's own start, ~2000 steps of free flight first).
-    Particle shifting is off: it moves the particles after the pair passes of the step, so
-    the pair geometry read back after a step would not be that of the positions."""
-    scene = sc.load("baseline", ["sph.effects.particle_shifting=false"]).with_resolution(res)
+    ``shift=False`` switches the scene's particle shifting off: it moves the particles after
+    the pair passes of the step, so the pair geometry read back after a step would not be
+    that of the positions."""
+    scene = sc.load("baseline", [] if shift else ["sph.effects.particle_shifting=false"]
+                    ).with_resolution(res)
     sim = build(scene)
     sim.x[sim.body == sim.work, 0] += 1.2 * scene.fine_spacing
     sim.nl.build(sim.x, sim.h, sim.body)
@@ -41,7 +43,7 @@ def test_pair_geometry_is_the_support_subset_of_the_list_with_its_kernel_values(
     values internal_force and conservative smoothing computed themselves before; checked
     against a direct evaluation for every particle of the baseline (:func:`_baseline`) after
     200 steps."""
-    sim = _advance_into_contact(_baseline(), 200)
+    sim = _advance_into_contact(_baseline(shift=False), 200)
     nl = sim.nl
     gf, wc = grad_factor, w_cubic  # the compiled functions the kernels inline
     for i in range(sim.n):
@@ -63,8 +65,8 @@ def test_pair_geometry_is_the_support_subset_of_the_list_with_its_kernel_values(
 def test_state_does_not_depend_on_the_thread_count():
     """Problem: the thread chooser runs real steps of the run on different thread counts, so
     the state after a step must be bit for bit the same on 1 and 2 threads (every phase a
-    race-free per-particle gather). Baseline at 4 across t0, 300 steps (past the first
-    contact with the elastic tool): x, v, σ, ε̄p, T, the force and every energy term equal
+    race-free per-particle gather, particle shifting included). Baseline at 4 across t0, 300
+    steps (past the first contact with the elastic tool): x, v, σ, ε̄p, T, the force and every energy term equal
     exactly."""
     a, b = _baseline(), _baseline()
     a.threads, b.threads = 1, 2
