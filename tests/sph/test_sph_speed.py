@@ -66,8 +66,8 @@ def test_state_does_not_depend_on_the_thread_count():
     """Problem: the thread chooser runs real steps of the run on different thread counts, so
     the state after a step must be bit for bit the same on 1 and 2 threads (every phase a
     race-free per-particle gather, particle shifting included). Baseline at 4 across t0, 300
-    steps (past the first contact with the elastic tool): x, v, σ, ε̄p, T, the force and every energy term equal
-    exactly."""
+    steps (past the first contact with the elastic tool): x, v, σ, ε̄p, T, the force and
+    every energy term equal exactly."""
     a, b = _baseline(), _baseline()
     a.threads, b.threads = 1, 2
     _advance_into_contact(a, 300)
