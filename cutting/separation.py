@@ -135,7 +135,8 @@ def check(sep: Separation, method: str, effects: dict, *, key: str, file=None) -
                          key=f"{key}.model", file=file)
     on = [c for c in CRITERIA if c in effects]
     if sep.model == "crack" and method == "sph":
-        # particle shifting leaves the pairs across the open crack out (sph.shifting.across)
+        # particle shifting reads the step's pair geometry, which leaves the pairs across the
+        # open crack out (sph.physics.velocity_gradient, sph.shifting)
         if (effects.get("failure") or {}).get("stress") == "kernel_average":
             raise SceneError("'crack' reads the torn particle's own stress: the failure "
                              "effect's stress = 'kernel_average' would average across the "

@@ -11,7 +11,7 @@ import math
 from numba import njit, prange
 
 from .jit import PAIR_PASS
-from .smoothing_kernel import w_cubic
+from .smoothing_kernel import inv_w_spacing, w_over_w_spacing
 
 
 @njit(cache=True, parallel=True)
@@ -92,8 +92,7 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
     part in L, so the work of that pressure is not stress work: it goes to other_w."""
     n = x.shape[0]
     cap = pj.shape[1]
-    # W(Δp, h_ij) = W(Δp/h, 1)/h_ij²: f_ij = W_ij/W(Δp, h_ij) = W_ij h_ij² / W(Δp/h, 1)
-    iw0 = 1.0 / w_cubic(as_wdp, 1.0)
+    iw0 = inv_w_spacing(as_wdp)  # f_ij = W_ij / W(Δp, h_ij) without a kernel call a pair
     for i in prange(n):
         xi = x[i, 0]
         yi = x[i, 1]
@@ -130,7 +129,7 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
                 # keeps a coincident pair (e = 0, so rn = 0) finite
                 rn = ((R[i, 0] + R[j, 0]) * ex * ex + (R[i, 1] + R[j, 1]) * ey * ey
                       + 2.0 * (R[i, 2] + R[j, 2]) * ex * ey) / (r2 + 1e-12 * hij * hij)
-                fq = pW[i, k] * hij * hij * iw0
+                fq = w_over_w_spacing(pW[i, k], hij, iw0)
                 if as_n is None:  # n = 4 (pruned at compile time: a power in the
                     fq = fq * fq      # loop, even one never taken, costs 3× the pass)
                     fq = fq * fq

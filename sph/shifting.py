@@ -70,7 +70,7 @@ from numba import njit, prange
 
 from cutting.laws import M_G, M_LAM, elastic_energy_density
 
-from .smoothing_kernel import w_cubic
+from .smoothing_kernel import inv_w_spacing, w_cubic, w_over_w_spacing
 
 
 @njit(cache=True, parallel=True)
@@ -133,8 +133,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn
     failure is off (failed particles are not shifted). Pairs: as :func:`surface_pass` (no
     gradient, concentration or range across an open crack)."""
     n = x.shape[0]
-    # W(Δp, h_ij) = W(Δp/h, 1)/h_ij²: the repulsion's W_ij/W(Δp, h_ij) = W_ij h_ij² / W(q0, 1)
-    iw0 = 1.0 / w_cubic(q0, 1.0)
+    iw0 = inv_w_spacing(q0)  # the repulsion's W_ij / W(Δp, h_ij) without a kernel call
     for i in prange(n):
         x_out[i, 0] = x[i, 0]
         x_out[i, 1] = x[i, 1]
@@ -180,7 +179,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn
             b01 -= Vj * ex * gy
             b10 -= Vj * ey * gx
             b11 -= Vj * ey * gy
-            f2 = pW[i, k] * hij * hij * iw0
+            f2 = w_over_w_spacing(pW[i, k], hij, iw0)
             f2 = f2 * f2
             fw = 1.0 + rep * (f2 * f2)
             cx += Vj * fw * gx

@@ -70,3 +70,18 @@ def grad_factor_s(r, h, ih, s):
         t = 2.0 - q
         return -0.75 * s * t * t * (h / r)
     return 0.0
+
+
+@njit(cache=True)
+def inv_w_spacing(q0):
+    """``1/W(q0, 1)``: with ``W(Δp, h) = W(Δp/h, 1)/h²`` (the kernel's h⁻² normalisation),
+    the ratio ``W_ij / W(Δp, h_ij)`` of Monaghan's artificial stress and of the shifting's
+    repulsion is :func:`w_over_w_spacing` ``(W_ij, h_ij, inv_w_spacing(Δp/h))``."""
+    return 1.0 / w_cubic(q0, 1.0)
+
+
+@njit(cache=True)
+def w_over_w_spacing(w, hij, iw0):
+    """``W_ij / W(Δp, h_ij) = W_ij h_ij² / W(Δp/h, 1)`` (``iw0`` from :func:`inv_w_spacing`):
+    no kernel evaluation a pair."""
+    return w * hij * hij * iw0
