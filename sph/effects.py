@@ -146,9 +146,10 @@ def _shift(sim, dt):
         return
     nl = sim.nl
     U = math.sqrt(float((sim.v[sim.shift_mask == 1] ** 2).sum(1).mean()))
-    surface_pass(sim.x, sim.h, sim.mass, sim.rho, nl.pj, nl.pn, nl.pF, nl.pW, sim.ps_S,
-                 sim.ps_n, sim.ps_uni)
-    shift_pass(sim.x, sim.v, sim.rho, sim.mass, sim.minert, sim.h, sim.spacing, sim.sig,
+    np.divide(sim.mass, sim.rho, out=sim._psV)  # the volumes after this step's continuity
+    surface_pass(sim.x, sim.h, sim._psV, nl.pj, nl.pn, nl.pF, nl.pW, sim.ps_S, sim.ps_n,
+                 sim.ps_uni)
+    shift_pass(sim.x, sim.v, sim.rho, sim.mass, sim._psV, sim.minert, sim.h, sim.spacing, sim.sig,
                sim.eqps, sim.T, sim.failed, nl.pj, nl.pn, nl.pF, nl.pW, sim.shift_mask, sim.ps_S,
                sim.ps_n, sim.ps_uni,
                sim.ps_coef * U * dt, sim.ps_cap, sim.ps_rep, 1.0 / sim.h_over_dx,
@@ -202,7 +203,7 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
         arrays={"shift_w": (("n",), F8), "shift_dr": (("n", 2), F8), "ps_S": (("n",), F8),
                 "ps_n": (("n", 2), F8), "ps_uni": (("n",), U1), "_x2": (("n", 2), F8),
                 "_pv2": (("n", 2), F8), "_rho2": (("n",), F8), "_psig2": (("n", 4), F8),
-                "_eq2": (("n",), F8), "_T2": (("n",), F8)},
+                "_eq2": (("n",), F8), "_T2": (("n",), F8), "_psV": (("n",), F8)},
         params=("coefficient", "max_shift", "repulsion", "surface"),
         kernels=("particle_shifting",), checkpoint=("shift_w",),
         energies={"other": "shift_w"}, hooks={"forces": _shift}, setup=_setup_shifting),

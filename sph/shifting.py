@@ -74,9 +74,10 @@ from .smoothing_kernel import inv_w_spacing, w_cubic, w_over_w_spacing
 
 
 @njit(cache=True, parallel=True)
-def surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni):
+def surface_pass(x, h, V, pj, pn, pF, pW, S, nrm, uni):
     """Shepard sum S_i (self included), the unit direction of ∇S_i in ``nrm`` (zero when ∇S_i
-    vanishes) and ``uni[i]`` = 1 when every neighbour has particle i's smoothing length.
+    vanishes) and ``uni[i]`` = 1 when every neighbour has particle i's smoothing length;
+    ``V`` (n,) the volumes m/ρ (formed once a step by the hook, not once a pair).
     Pairs and kernel values: the step's pair geometry of
     :func:`sph.physics.velocity_gradient` (the same positions: shifting runs after the
     forces), which holds the pairs inside the support and leaves out those across an open
@@ -86,7 +87,7 @@ def surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni):
         xi = x[i, 0]
         yi = x[i, 1]
         hi = h[i]
-        s = mass[i] / rho[i] * w_cubic(0.0, hi)
+        s = V[i] * w_cubic(0.0, hi)
         gx = 0.0
         gy = 0.0
         same = 1
@@ -94,7 +95,7 @@ def surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni):
             j = pj[i, k]
             if abs(h[j] - hi) > 1e-9 * hi:
                 same = 0
-            Vj = mass[j] / rho[j]
+            Vj = V[j]
             s += Vj * pW[i, k]
             F = pF[i, k]
             gx += Vj * F * (xi - x[j, 0])
@@ -119,14 +120,14 @@ def _clip(a, lo, hi):
 
 
 @njit(cache=True, parallel=True)
-def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn, pF, pW, mask,
+def shift_pass(x, v, rho, mass, V, minert, h, spacing, sig, eqps, T, failed, pj, pn, pF, pW, mask,
                S, nrm, uni, dcoef, cap, rep, q0, surface, mat_id, mats, x_out, v_out, rho_out,
                sig_out, eq_out, T_out, dr, shift_w):
     """Shift of every particle (``dcoef`` = A U Δt, ``cap`` × spacing at most, ``rep`` = R,
-    ``q0`` = Δp/h) and its Taylor-carried state into the ``*_out`` arrays; the shift in ``dr``;
-    the kinetic and elastic energy it removes added to ``shift_w``. Two loops over a
-    particle's pairs: the concentration gradient, B and the surface test give the shift δr;
-    then, only for a particle that moves, ``δr · ∇φ = Σ_j V_j (φ_j − φ_i) (∇W_ij · Cᵀδr)``
+    ``q0`` = Δp/h; ``V`` the volumes m/ρ, as :func:`surface_pass`) and its Taylor-carried
+    state into the ``*_out`` arrays; the shift in ``dr``; the kinetic and elastic energy it
+    removes added to ``shift_w``. Two loops over a particle's pairs: the concentration
+    gradient, B and the surface test give the shift δr; then, only for a particle that moves, ``δr · ∇φ = Σ_j V_j (φ_j − φ_i) (∇W_ij · Cᵀδr)``
     for each field φ and the range of φ over the particle and its neighbours (the state stays
     in registers: a third of the cost of keeping 18 gradient sums in memory).
     ``eqps``/``T`` (and their outputs) are None when their effect is off, ``failed`` when
@@ -174,7 +175,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn
             F = pF[i, k]
             gx = F * ex
             gy = F * ey
-            Vj = mass[j] / rho[j]
+            Vj = V[j]
             b00 -= Vj * ex * gx
             b01 -= Vj * ex * gy
             b10 -= Vj * ey * gx
@@ -243,7 +244,7 @@ def shift_pass(x, v, rho, mass, minert, h, spacing, sig, eqps, T, failed, pj, pn
         lo_t = hi_t = q_t
         for k in range(pn[i]):
             j = pj[i, k]
-            w = mass[j] / rho[j] * pF[i, k] * ((xi - x[j, 0]) * tx + (yi - x[j, 1]) * ty)
+            w = V[j] * pF[i, k] * ((xi - x[j, 0]) * tx + (yi - x[j, 1]) * ty)
             d_s0, lo_s0, hi_s0 = _step(d_s0, lo_s0, hi_s0, sig[j, 0], s0, w)
             d_s1, lo_s1, hi_s1 = _step(d_s1, lo_s1, hi_s1, sig[j, 1], s1, w)
             d_s2, lo_s2, hi_s2 = _step(d_s2, lo_s2, hi_s2, sig[j, 2], s2, w)

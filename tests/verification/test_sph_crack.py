@@ -240,7 +240,7 @@ def test_shifting_sees_the_open_crack_as_a_free_surface():
                           side if crack else None, parted if crack else None,
                           np.zeros(n, np.int64) if crack else None)
         S, nrm, uni = np.zeros(n), np.zeros((n, 2)), np.zeros(n, np.uint8)
-        surface_pass(x, h, mass, rho, pj, pn, pF, pW, S, nrm, uni)
+        surface_pass(x, h, mass / rho, pj, pn, pF, pW, S, nrm, uni)
         return S, nrm
 
     S, nrm = shepard(True)
