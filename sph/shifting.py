@@ -127,9 +127,10 @@ def shift_pass(x, v, rho, mass, V, minert, h, spacing, sig, eqps, T, failed, pj,
     ``q0`` = Δp/h; ``V`` the volumes m/ρ, as :func:`surface_pass`) and its Taylor-carried
     state into the ``*_out`` arrays; the shift in ``dr``; the kinetic and elastic energy it
     removes added to ``shift_w``. Two loops over a particle's pairs: the concentration
-    gradient, B and the surface test give the shift δr; then, only for a particle that moves, ``δr · ∇φ = Σ_j V_j (φ_j − φ_i) (∇W_ij · Cᵀδr)``
-    for each field φ and the range of φ over the particle and its neighbours (the state stays
-    in registers: a third of the cost of keeping 18 gradient sums in memory).
+    gradient, B and the surface test give the shift δr; then, only for a particle that
+    moves, ``δr · ∇φ = Σ_j V_j (φ_j − φ_i) (∇W_ij · Cᵀδr)`` for each field φ and the range
+    of φ over the particle and its neighbours (the state stays in registers: a third of the
+    cost of keeping 18 gradient sums in memory).
     ``eqps``/``T`` (and their outputs) are None when their effect is off, ``failed`` when
     failure is off (failed particles are not shifted). Pairs: as :func:`surface_pass` (no
     gradient, concentration or range across an open crack)."""
