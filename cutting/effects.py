@@ -117,8 +117,11 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
        sph={"coefficient": Param(1.0, "A in δr = −A h U Δt ∇C̃, U the RMS particle speed "
                                       "(A = 4 is Sun et al. 2017's CFL·Ma·(2h)²; 1 chosen on "
                                       "the baseline, sph/shifting.py says why)", ge=0.0),
-            "max_shift": Param(0.1, "largest shift per step, in particle spacings", gt=0.0,
-                               le=0.5),
+            "max_shift": Param(0.1, "largest shift per application, in particle spacings",
+                               gt=0.0, le=0.5),
+            "every": Param(1, "shift every this many steps, by the time since the last shift "
+                              "(the shift per unit time is the same; sph/shifting.py gives "
+                              "the measured effect of 4)", kind="integer", ge=1),
             "repulsion": Param(0.2, "R of the short-range term R (W/W(Δp))⁴ in ∇C̃ (Lind et "
                                     "al. 2012, Sun et al. 2017)", ge=0.0),
             "surface": Param(0.95, "Shepard sum below which a particle is on a free surface "

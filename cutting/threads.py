@@ -21,7 +21,12 @@ scheduler time slice of its second thread. No particle count separates the two c
   run that started on an idle machine leaves the second core when someone else takes it (and
   takes it back later);
 * the choice: the fastest candidate, but more threads only when they are at least
-  ``margin`` (5 %) faster than fewer — a core is not taken for noise.
+  ``margin`` (5 %) faster than fewer — a core is not taken for noise;
+* ``block``: a sample is the wall time of ``block`` consecutive steps on one candidate, for a
+  step whose cost repeats over a cycle (particle shifting every ``k`` steps: ``block = k``,
+  so each sample holds one shifted step; stepped one by one, the candidates alternating with
+  period 2 and the shift with period 4, every shifted step fell on the same candidate, and the
+  baseline at 24 across t0 timed 11.8 ms/step on 1 thread against 11.6 on 2 and ran on one).
 
 The steps are real steps of the run: every compiled SPH phase is a race-free per-particle
 gather, and the FE fused pass (:mod:`fem.fused`) sums chunk by chunk in a fixed order, so the
@@ -55,10 +60,12 @@ class ThreadChooser:
     :meth:`report` gives the figures for the run's summary."""
 
     def __init__(self, cap: int | None = None, *, warm: int = 2, samples: int = 6,
-                 recheck: int = 3000, margin: float = 0.05):
+                 recheck: int = 3000, margin: float = 0.05, block: int = 1):
         cap = thread_cap() if cap is None else max(1, int(cap))
         self.candidates = sorted({1, max(1, cap // 2), cap})
         self.warm, self.samples, self.recheck, self.margin = warm, samples, recheck, margin
+        self.block = max(1, int(block))
+        self._acc = 0.0
         self.chosen = self.candidates[-1] if len(self.candidates) == 1 else 1
         self.checks = 0
         self.median_s: dict[int, float] = {}
@@ -69,13 +76,17 @@ class ThreadChooser:
             self._start(self.warm)
 
     def _start(self, warm: int):
-        """Queue a measurement: per candidate ``warm`` untimed then ``samples`` timed steps,
-        the candidates interleaved step by step (slow drifts of the load hit all alike)."""
+        """Queue a measurement: per candidate ``warm`` untimed then ``samples`` timed blocks
+        of ``block`` steps, the candidates interleaved block by block (slow drifts of the load
+        hit all alike); a plan entry is (threads, timed, last step of its block)."""
         plan = []
+        b = self.block
         for k in range(warm + self.samples):
-            plan += [(t, k >= warm) for t in self.candidates]
+            for t in self.candidates:
+                plan += [(t, k >= warm, j == b - 1) for j in range(b)]
         self._plan = plan[::-1]  # popped from the end
         self._times = {t: [] for t in self.candidates}
+        self._acc = 0.0
 
     def threads_for_step(self) -> int:
         """Thread count for the next step."""
@@ -86,9 +97,12 @@ class ThreadChooser:
     def record(self, threads: int, seconds: float) -> None:
         """The step just taken ran on ``threads`` in ``seconds`` (wall)."""
         if self._plan:
-            t, timed = self._plan.pop()
+            t, timed, last = self._plan.pop()
             if timed and t == threads:
-                self._times[t].append(seconds)
+                self._acc += seconds
+                if last:
+                    self._times[t].append(self._acc / self.block)
+                    self._acc = 0.0
             if not self._plan:
                 self._decide()
             return
@@ -108,11 +122,13 @@ class ThreadChooser:
         self._since = 0
 
     def report(self) -> dict:
-        """``{"rule", "candidates", "chosen", "checks", "ms_per_step"}`` (the last
-        measurement's median wall time per step of each candidate)."""
+        """``{"rule", "candidates", "chosen", "checks", "ms_per_step", "block"}`` (the last
+        measurement's median wall time per step of each candidate, over blocks of ``block``
+        steps)."""
         return {"rule": "measured", "candidates": self.candidates, "chosen": self.chosen,
                 "checks": self.checks,
-                "ms_per_step": {str(t): 1e3 * s for t, s in self.median_s.items()}}
+                "ms_per_step": {str(t): 1e3 * s for t, s in self.median_s.items()},
+                "block": self.block}
 
 
 class ChosenThreads:

@@ -131,6 +131,7 @@ def _setup_shifting(sim, p):
     particles that carry a prescribed parting line stay material points)."""
     sim.ps_coef, sim.ps_cap = float(p["coefficient"]), float(p["max_shift"])
     sim.ps_rep, sim.ps_surface = float(p["repulsion"]), float(p["surface"])
+    sim.ps_every = int(p["every"])
     free = sim.fix.sum(1) == 0
     if sim.work >= 0:
         free &= sim.body == sim.work
@@ -144,6 +145,14 @@ def _shift(sim, dt):
     move; the new state is copied into the engine's arrays."""
     if dt == 0.0 or not sim.shift_mask.any():
         return
+    # every k steps, by the time since the last shift (``ps_clock``: [time, steps] since then)
+    clock = sim.ps_clock
+    clock[0] += dt
+    clock[1] += 1.0
+    if clock[1] < sim.ps_every:
+        return
+    dt = float(clock[0])
+    clock[:] = 0.0
     nl = sim.nl
     U = math.sqrt(float((sim.v[sim.shift_mask == 1] ** 2).sum(1).mean()))
     np.divide(sim.mass, sim.rho, out=sim._psV)  # the volumes after this step's continuity
@@ -203,9 +212,10 @@ TABLE = EffectTable("sph", order=ORDER, phases=PHASES, rows=[
         arrays={"shift_w": (("n",), F8), "shift_dr": (("n", 2), F8), "ps_S": (("n",), F8),
                 "ps_n": (("n", 2), F8), "ps_uni": (("n",), U1), "_x2": (("n", 2), F8),
                 "_pv2": (("n", 2), F8), "_rho2": (("n",), F8), "_psig2": (("n", 4), F8),
-                "_eq2": (("n",), F8), "_T2": (("n",), F8), "_psV": (("n",), F8)},
-        params=("coefficient", "max_shift", "repulsion", "surface"),
-        kernels=("particle_shifting",), checkpoint=("shift_w",),
+                "_eq2": (("n",), F8), "_T2": (("n",), F8), "_psV": (("n",), F8),
+                "ps_clock": ((2,), F8)},
+        params=("coefficient", "max_shift", "repulsion", "surface", "every"),
+        kernels=("particle_shifting",), checkpoint=("shift_w", "ps_clock"),
         energies={"other": "shift_w"}, hooks={"forces": _shift}, setup=_setup_shifting),
     Row("mass_scaling", params=("factor",), kernels=("mass_scaling",),
         setup=_setup_mass_scaling),

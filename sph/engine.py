@@ -166,7 +166,8 @@ class Simulation(ChosenThreads):
         self.kernels = self.table.kernels(self)
         self._hooks = {p: self.table.hooks(p) for p in PHASES}
         # threads: fixed when given, else measured on the run's steps (cutting.threads)
-        self._chooser = None if threads else ThreadChooser()
+        # (a sample spans one shifting cycle: cutting.threads, ``block``)
+        self._chooser = None if threads else ThreadChooser(block=getattr(self, "ps_every", 1))
         self._threads = int(threads) if threads else self._chooser.threads_for_step()
         numba.set_num_threads(self._threads)
         # neighbours, time step

@@ -18,7 +18,15 @@ uses a reference maximum speed; the RMS is that of the bulk, not of one fast par
 tool tip; in the cutting frame the tool is fixed, so it is about the cutting speed; like
 δ⁺-SPH's Mach number it is not Galilean invariant: a still body is not shifted). The shift per
 unit time then depends neither on the time step nor on mass scaling. It is capped at
-``max_shift`` × the particle's spacing per step.
+``max_shift`` × the particle's spacing per application.
+
+``every = k`` applies the shift on every k-th step with Δt the time since the last one (the
+same shift per unit time, the two passes k times less often; the hook's clock ``ps_clock`` is
+checkpointed). The baseline takes k = 4 (issue 12): at 16 across t0 on 1 thread a step costs
+7.4 ms with k = 1 and 5.4 ms with k = 4; over three workpiece lengths Fc is 122.3 ± 0.7 /
+113.4 ± 3.7 N/mm at 6 / 12 across against 118.9 ± 2.9 / 116.7 ± 3.0 with k = 1, every chip
+one body, and at 24 across the chip is as dense as with k = 1
+(``notes/issue12/shift_every4_r24_f25_strip.png``).
 
 Free surfaces (and the workpiece's faces on the tool: the kernel sums see only the same body)
 must not be pushed outwards: with the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included; 1 in

@@ -126,6 +126,25 @@ def test_thread_chooser_takes_a_second_thread_only_where_it_pays():
         assert ch.median_s == pytest.approx({1: 1e-3 * ms[1], 2: 1e-3 * ms[2]})
 
 
+def test_thread_chooser_times_whole_cycles_of_a_periodic_step():
+    """Problem: a step whose cost repeats every 4 steps (particle shifting every 4: the fourth
+    step costs 3×; 2.0 ms a plain step on 1 thread, 1.2 ms on 2). With ``block = 4`` each
+    sample is 4 consecutive steps on one candidate, so both medians are the cycle's mean,
+    (3 + 1 + 1 + 1)/4 = 1.5× the plain step, exactly, and 2 threads are chosen; the plan is
+    2 · (warm + samples) · 4 steps, each candidate's block starting where a cycle starts."""
+    ch = ThreadChooser(2, warm=1, samples=3, block=4)
+    base = {1: 2.0, 2: 1.2}
+    i = 0
+    while ch._plan:
+        t = ch.threads_for_step()
+        ch.record(t, 1e-3 * base[t] * (3.0 if i % 4 == 3 else 1.0))
+        i += 1
+    assert i == 2 * (1 + 3) * 4
+    assert ch.chosen == 2
+    assert ch.median_s == pytest.approx({1: 1.5e-3 * 2.0, 2: 1.5e-3 * 1.2}, rel=1e-12)
+    assert ch.report()["block"] == 4
+
+
 def test_thread_chooser_rechecks_and_follows_a_change_of_load():
     """Problem: a run that chose 2 threads on an idle machine must go back to 1 when the
     second core becomes busy (2 threads then 10× slower): after ``recheck`` steps on the

@@ -31,6 +31,10 @@ step, unless stated.
    run 80 steps of the engine: the scatter of the nearest-neighbour distances in the bulk
    (standard deviation over Δ) falls to below half its initial value, and falls at every
    20-step check.
+6. **Interval.** ``every = 4`` on the shear of problem 4 (no jump): the first three calls of
+   the hook with Δt move no particle and change no field; the fourth moves every particle and
+   carries every field as one call with ``every = 1`` and 4Δt on a copy of the same state (to
+   10⁻¹² relative: the clock adds Δt four times), and books the same energy.
 """
 
 import numpy as np
@@ -197,3 +201,25 @@ def test_disordered_lattice_relaxes_towards_uniform():
         scatter.append(_nn_scatter(sim.x, inner))
     assert np.all(np.diff(scatter) < 0.0), scatter
     assert scatter[-1] < 0.5 * scatter[0], scatter
+
+
+def test_every_k_steps_shifts_once_by_the_time_since_the_last():
+    x = _disordered(16, 16, 0.2)
+    every = dict(EFF, particle_shifting=dict(EFF["particle_shifting"], every=4))
+    a, b = _sim(x, np.array([3.0, -2.0]), effects=every), _sim(x, np.array([3.0, -2.0]))
+    for sim in (a, b):
+        sim.v[:, 0] += 2e4 * sim.x[:, 1]
+    dt = a.dt
+    x0, v0, s0 = a.x.copy(), a.v.copy(), a.sig.copy()
+    for _ in range(3):
+        _shift(a, dt)
+        assert np.array_equal(a.x, x0) and np.array_equal(a.v, v0)
+        assert np.array_equal(a.sig, s0) and not a.shift_w.any()
+    _shift(a, dt)
+    _shift(b, 4.0 * dt)
+    assert np.abs(b.shift_dr).max() > 1e-4 * DX
+    np.testing.assert_allclose(a.shift_dr, b.shift_dr, rtol=1e-12, atol=1e-12 * DX)
+    np.testing.assert_allclose(a.x, b.x, rtol=1e-13, atol=0)
+    np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(a.shift_w, b.shift_w, rtol=1e-9, atol=1e-12 * np.abs(b.shift_w).max())
+    assert np.all(a.ps_clock == 0.0)
