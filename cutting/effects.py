@@ -121,7 +121,7 @@ REGISTRY: dict[str, Effect] = {e.name: e for e in (
                                gt=0.0, le=0.5),
             "every": Param(1, "shift every this many steps, by the time since the last shift "
                               "(the shift per unit time is the same; sph/shifting.py gives "
-                              "the measured effect of 4)", kind="integer", ge=1),
+                              "the measured effect of 2 and 4)", kind="integer", ge=1),
             "repulsion": Param(0.2, "R of the short-range term R (W/W(Δp))⁴ in ∇C̃ (Lind et "
                                     "al. 2012, Sun et al. 2017)", ge=0.0),
             "surface": Param(0.95, "Shepard sum below which a particle is on a free surface "

@@ -22,11 +22,12 @@ unit time then depends neither on the time step nor on mass scaling. It is cappe
 
 ``every = k`` applies the shift on every k-th step with Δt the time since the last one (the
 same shift per unit time, the two passes k times less often; the hook's clock ``ps_clock`` is
-checkpointed). The baseline takes k = 4 (issue 12): at 16 across t0 on 1 thread a step costs
-7.4 ms with k = 1 and 5.4 ms with k = 4; over three workpiece lengths Fc is 122.3 ± 0.7 /
-113.4 ± 3.7 N/mm at 6 / 12 across against 118.9 ± 2.9 / 116.7 ± 3.0 with k = 1, every chip
-one body, and at 24 across the chip is as dense as with k = 1
-(``notes/issue12/shift_every4_r24_f25_strip.png``).
+checkpointed). The baseline takes k = 2 (issue 12). At 16 across t0 (f = 25, three workpiece
+lengths each) Fc is 112.1 ± 1.3 N/mm with k = 1, 110.3 ± 2.1 with k = 2 and 102.8 ± 4.3 with
+k = 4: with k = 4 the chip stood off the rake face late in the cut and the force fell to
+89–105 over the last t0 of travel, while k = 4 at 6 and 12 across (122.3 ± 0.7, 113.4 ± 3.7)
+and 24 across over 2 t0 (``notes/issue12/shift_every4_r24_f25_strip.png``) showed nothing.
+A step at 16 across on 1 thread: 7.4 ms with k = 1, 5.4 ms with k = 4.
 
 Free surfaces (and the workpiece's faces on the tool: the kernel sums see only the same body)
 must not be pushed outwards: with the Shepard sum ``S_i = Σ_j V_j W_ij`` (self included; 1 in

@@ -22,11 +22,10 @@ notes/issue10_artificial_stress.md): ``sph-baseline`` Fc 137.49 → 121.45 kN/m 
 three workpiece lengths); ``sph-baseline-cut_line`` 100.53 → 100.74 kN/m (its locus
 particles are not shifted).
 
-Re-pinned when the baseline's shifting went to every 4 steps (issue 12): ``sph-baseline`` Fc
-121.45 → 120.80 kN/m (Ft 6.54 → 8.08), ``sph-baseline-cut_line`` 100.74 → 103.80 kN/m (+3.0 %,
-Ft −6.07 → −6.24); single runs scatter by ±5 % between realisations, and the ensembles of three
-workpiece lengths moved by +2.9 ± 2.5 % (6 across) and −2.8 ± 4.1 % (12 across)
-(notes/issue12_speed.md).
+Re-pinned when the baseline's shifting went to every 2 steps (issue 12): ``sph-baseline`` Fc
+121.45 → 120.92 kN/m (Ft 6.54 → 5.10), ``sph-baseline-cut_line`` 100.74 → 104.05 kN/m (+3.3 %,
+Ft −6.07 → −6.11); single runs scatter by ±5 % between realisations, and at 16 across the
+ensemble of three workpiece lengths moved by −1.6 ± 2.2 % (notes/issue12_speed.md).
 
 Tolerances: steady Fc and Ft within 3 % of the pinned Fc (the drift-test window mean of a
 noisy signal moves by about 1 % between thread counts), mass lost and particle/cell counts
