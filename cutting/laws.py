@@ -66,6 +66,13 @@ from numba import njit
 
 _TINY = 1.0e-300
 
+# INLINE_NOTE: the functions that take the material table ``mats`` (an array) are inlined by
+# numba into their callers (``inline="always"``). A call that hands an array on costs numba's
+# reference counting of it (atomic increments and decrements) and blocks LLVM's inlining: over
+# the 20,040 quadrature points of the FE baseline at 12 across t0 (1.5 t0 into the cut, 1
+# thread), ``material_update`` took 1,438 µs called, 920 µs inlined; the rotation plus radial
+# return alone, 328 µs (issue 12, ``notes/issue12_speed.md``).
+
 #: columns of the material table (one row per material, see :func:`material_row`)
 (M_RHO, M_LAM, M_G, M_K, M_C, M_SY, M_A, M_N, M_EL, M_PLASTIC, M_MTEAR, M_TCRIT,
  M_FFRIC) = range(13)
@@ -198,7 +205,7 @@ def failed_friction_update(sxx, syy, szz, sxy, dexx, deyy, dexy, lam, G, mu, tau
     return pm + b * dx, pm + b * dy, pm + b * dz, b * txy, b * (1.0 - b) * j2 / G
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # takes `mats`: see INLINE_NOTE
 def failed_stress(sxx, syy, szz, sxy, dexx, deyy, dexy, eqps, mats, m):
     """The failed-point law of row ``m``: :func:`failed_update` (pressure only) when its μ_f is
     0, else :func:`failed_friction_update` with τ_max = σ_f(ε̄p)/√3 (∞ for a row without a flow
@@ -308,7 +315,7 @@ def elastic_energy_density(sxx, syy, szz, sxy, lam, G):
             + p * p / (2.0 * (lam + 2.0 * G / 3.0)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # takes `mats`: see INLINE_NOTE
 def fail_if_torn(sxx, syy, szz, sxy, T, mats, m, eqps=0.0):
     """The point fails now if ``T ≥ T_crit`` of row ``m``: loss of cohesion, its stress becomes
     :func:`failed_stress` of itself with no further strain (the compressive pressure remains;
@@ -330,7 +337,7 @@ def fail_if_torn(sxx, syy, szz, sxy, T, mats, m, eqps=0.0):
     return fxx, fyy, fzz, fxy, True, e0 - elastic_energy_density(fxx, fyy, fzz, fxy, lam, G)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # takes `mats`: see INLINE_NOTE
 def material_update(sxx, syy, szz, sxy, dexx, deyy, dexy, wdt, eqps, T, failed, mats, m,
                     plastic, tearing, failure):
     """One material point through one increment: the sequence both engines run.
