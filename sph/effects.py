@@ -138,12 +138,13 @@ def _setup_shifting(sim, p):
     if sim.tear_active is not None:  # the separation locus stays material
         free &= sim.tear_active == 0
     sim.shift_mask = free.astype(np.uint8)
+    sim._ps_idx = np.flatnonzero(free)  # the RMS speed's particles, a take and not a mask
 
 
 def _shift(sim, dt):
     """Particle shifting (:mod:`sph.shifting`) with U the RMS speed of the particles it may
     move; the new state is copied into the engine's arrays."""
-    if dt == 0.0 or not sim.shift_mask.any():
+    if dt == 0.0 or len(sim._ps_idx) == 0:
         return
     # every k steps, by the time since the last shift (``ps_clock``: [time, steps] since then)
     clock = sim.ps_clock
@@ -154,7 +155,10 @@ def _shift(sim, dt):
     dt = float(clock[0])
     clock[:] = 0.0
     nl = sim.nl
-    U = math.sqrt(float((sim.v[sim.shift_mask == 1] ** 2).sum(1).mean()))
+    # the RMS speed: a take and two products (numpy's axis-1 sum of an (n, 2) array took
+    # ~200 of the ~230 µs this line took at 10k particles; the same values, bit for bit)
+    w = np.take(sim.v, sim._ps_idx, axis=0)
+    U = math.sqrt(float((w[:, 0] * w[:, 0] + w[:, 1] * w[:, 1]).mean()))
     np.divide(sim.mass, sim.rho, out=sim._psV)  # the volumes after this step's continuity
     surface_pass(sim.x, sim.h, sim._psV, nl.pj, nl.pn, nl.pF, nl.pW, sim.ps_S, sim.ps_n,
                  sim.ps_uni)

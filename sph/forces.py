@@ -76,8 +76,8 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
     or None; true masses, density and wave speed ``c0``, so that its stress does not depend on
     mass scaling) and artificial stress (``R``, or None; ``as_n`` the exponent, None for the
     usual n = 4, ``as_wdp`` = q of the initial spacing Δp/h). The work of the numerical terms
-    goes to visc_w, and to ``as_w`` for the artificial stress (other_w when None): that term
-    is not conservative, and in plastic flow it feeds energy in (its work is negative:
+    goes to visc_w, and to ``as_w`` (given with R) for the artificial stress: that term is not
+    conservative, and in plastic flow it feeds energy in (its work is negative:
     notes/issue10_artificial_stress.md).
     Pairs and kernel values: the step's pair geometry of :func:`velocity_gradient`.
 
@@ -167,7 +167,4 @@ def internal_force(x, v, vol, mass, rho, h, c0, A, pj, pn, pF, pW, force, av, vi
         if visc_w is not None:
             visc_w[i] -= (fvx * v[i, 0] + fvy * v[i, 1]) * dt
         if R is not None:
-            if as_w is not None:
-                as_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
-            else:
-                other_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt
+            as_w[i] -= (fax * v[i, 0] + fay * v[i, 1]) * dt

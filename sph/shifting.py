@@ -285,7 +285,7 @@ def shift_pass(x, v, rho, mass, V, minert, h, spacing, sig, eqps, T, failed, pj,
             T_out[i] = _clip(q_t + d_t, lo_t, hi_t)
         lam = mats[mat_id[i], M_LAM]
         G = mats[mat_id[i], M_G]
-        e0 = mass[i] / rho[i] * elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2],
+        e0 = V[i] * elastic_energy_density(sig[i, 0], sig[i, 1], sig[i, 2],
                                                        sig[i, 3], lam, G)
         e1 = mass[i] / rho_out[i] * elastic_energy_density(sig_out[i, 0], sig_out[i, 1],
                                                            sig_out[i, 2], sig_out[i, 3], lam, G)

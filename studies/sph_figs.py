@@ -124,17 +124,17 @@ class Fig4(Study):
     # the report's SPH numerics: no particle shifting (the baseline's default since
     # notes/issue10_artificial_stress.md), conservative smoothing and artificial stress on / off
     NO_SHIFT = "sph.effects.particle_shifting=false"
-    VARIANTS = (("conservative smoothing on, artificial stress off", [NO_SHIFT]),
-                ("both off", [NO_SHIFT, "sph.effects.conservative_smoothing=false"]),
-                ("both on", [NO_SHIFT, "sph.effects.artificial_stress=true"]),
+    VARIANTS = (("conservative smoothing on, artificial stress off", []),
+                ("both off", ["sph.effects.conservative_smoothing=false"]),
+                ("both on", ["sph.effects.artificial_stress=true"]),
                 ("conservative smoothing off, artificial stress on",
-                 [NO_SHIFT, "sph.effects.conservative_smoothing=false",
-                  "sph.effects.artificial_stress=true"]))
+                 ["sph.effects.conservative_smoothing=false", "sph.effects.artificial_stress=true"]))
 
     def cases(self, level):
         # the whole travel: cleavage lines are counted over the substrate the scene's travel
         # has passed (and at −45° the chip-formed travel, 27 t0, exceeds it anyway)
-        base = level_scene("rake-45", level, self.RES[level], stop_at_steady=False)
+        base = level_scene("rake-45", level, self.RES[level], (self.NO_SHIFT,),
+                           stop_at_steady=False)
         return [Case(sc.apply_overrides(base, sets), "sph", label) for label, sets in
                 self.VARIANTS]
 

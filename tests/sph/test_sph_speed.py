@@ -281,7 +281,7 @@ def test_artificial_stress_power_four_equals_the_general_power():
     _advance_into_contact(sim, 200)
     nl = sim.nl
 
-    def force(R, as_n, as_w=None):
+    def force(R, as_n, as_w):
         f = np.zeros_like(sim.force)
         internal_force(sim.x, sim.v, sim.vol, sim.mass, sim.rho, sim.h, sim.c0, sim.A, nl.pj,
                        nl.pn, nl.pF, nl.pW, f, sim.av, np.zeros(sim.n), R, as_n,
@@ -289,7 +289,7 @@ def test_artificial_stress_power_four_equals_the_general_power():
         return f
 
     w = np.zeros(sim.n)
-    f4, fg, f0 = force(sim.R, None, w), force(sim.R, 4.0), force(None, None)
+    f4, fg, f0 = force(sim.R, None, w), force(sim.R, 4.0, np.zeros(sim.n)), force(None, None, None)
     scale = np.abs(f4).max()
     assert np.abs(f4 - fg).max() <= 1e-12 * scale
     assert np.abs(f4 - f0).max() > 1e-6 * scale

@@ -33,8 +33,8 @@ step, unless stated.
    20-step check.
 6. **Interval.** ``every = 4`` on the shear of problem 4 (no jump): the first three calls of
    the hook with Δt move no particle and change no field; the fourth moves every particle and
-   carries every field as one call with ``every = 1`` and 4Δt on a copy of the same state (to
-   10⁻¹² relative: the clock adds Δt four times), and books the same energy.
+   carries every field exactly (bit for bit) as one call with ``every = 1`` on a copy of the
+   same state with the time the clock holds, ((Δt + Δt) + Δt) + Δt, and books the same energy.
 """
 
 import numpy as np
@@ -216,10 +216,8 @@ def test_every_k_steps_shifts_once_by_the_time_since_the_last():
         assert np.array_equal(a.x, x0) and np.array_equal(a.v, v0)
         assert np.array_equal(a.sig, s0) and not a.shift_w.any()
     _shift(a, dt)
-    _shift(b, 4.0 * dt)
+    _shift(b, ((dt + dt) + dt) + dt)
     assert np.abs(b.shift_dr).max() > 1e-4 * DX
-    np.testing.assert_allclose(a.shift_dr, b.shift_dr, rtol=1e-12, atol=1e-12 * DX)
-    np.testing.assert_allclose(a.x, b.x, rtol=1e-13, atol=0)
-    np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(a.shift_w, b.shift_w, rtol=1e-9, atol=1e-12 * np.abs(b.shift_w).max())
+    for k in ("shift_dr", "x", "v", "sig", "rho", "eqps", "T", "shift_w"):
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
     assert np.all(a.ps_clock == 0.0)
